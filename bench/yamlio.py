@@ -1,0 +1,193 @@
+"""YAML files that remember where every value came from.
+
+The device description, patient files, protocol bindings and scenarios are all YAML written by
+people, so every error must point at ``file:line`` and the key. :func:`load_yaml` keeps a line
+for every key path; :func:`validate` checks the data against a JSON Schema and turns the first
+problem into an :class:`~bench.errors.InputError` that names the file, the line and the key and,
+for a misspelt key, the nearest valid one.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+from referencing import Registry, Resource
+
+from bench.errors import InputError
+
+KeyPath = tuple[str | int, ...]
+
+
+@dataclass
+class Document:
+    """Plain data loaded from YAML plus the 1-based line of every key path."""
+
+    path: str
+    data: Any
+    lines: dict[KeyPath, int] = field(default_factory=dict)
+
+    def line(self, key_path: Iterable[str | int]) -> int | None:
+        """Line of ``key_path``, or of its nearest ancestor that has one."""
+        kp = tuple(key_path)
+        while kp:
+            if kp in self.lines:
+                return self.lines[kp]
+            kp = kp[:-1]
+        return self.lines.get((), None)
+
+    def error(
+        self, message: str, key_path: Iterable[str | int] = (), cls: type[InputError] = InputError
+    ) -> InputError:
+        kp = tuple(key_path)
+        return cls(message, path=self.path, line=self.line(kp), key=dotted(kp) or None)
+
+
+def dotted(key_path: Iterable[str | int]) -> str:
+    """``("a", 0, "b")`` -> ``"a[0].b"``."""
+    out = ""
+    for k in key_path:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out
+
+
+def load_yaml(path: str | Path, cls: type[InputError] = InputError) -> Document:
+    """Load one YAML document, keeping line numbers; errors name the file and line."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise cls("file not found", path=str(p)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise cls(f"cannot read file: {exc}", path=str(p)) from None
+    return parse_yaml(text, str(p), cls)
+
+
+def parse_yaml(text: str, path: str, cls: type[InputError] = InputError) -> Document:
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        doc = Document(path, None)
+        if node is not None:
+            doc.data = _build(node, loader, (), doc.lines, path, cls)
+        return doc
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark is not None else None
+        problem = exc.problem or exc.context or "malformed YAML"
+        raise cls(f"malformed YAML: {problem}", path=path, line=line) from None
+    except yaml.YAMLError as exc:
+        raise cls(f"malformed YAML: {exc}", path=path) from None
+    finally:
+        loader.dispose()
+
+
+def _build(
+    node: yaml.Node,
+    loader: yaml.SafeLoader,
+    kp: KeyPath,
+    lines: dict[KeyPath, int],
+    path: str,
+    cls: type[InputError],
+) -> Any:
+    lines.setdefault(kp, node.start_mark.line + 1)
+    if isinstance(node, yaml.MappingNode):
+        out: dict[str, Any] = {}
+        for knode, vnode in node.value:
+            if knode.tag == "tag:yaml.org,2002:merge":
+                raise cls("YAML merge keys (<<) are not supported", path, knode.start_mark.line + 1)
+            key = loader.construct_object(knode, deep=True)
+            if not isinstance(key, str):
+                key = str(key)
+            child = (*kp, key)
+            if key in out:
+                raise cls(
+                    f"duplicate key '{key}'", path, knode.start_mark.line + 1, dotted(child)
+                )
+            lines[child] = knode.start_mark.line + 1
+            out[key] = _build(vnode, loader, child, lines, path, cls)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [
+            _build(v, loader, (*kp, i), lines, path, cls) for i, v in enumerate(node.value)
+        ]
+    return loader.construct_object(node, deep=True)
+
+
+@cache
+def load_schema(name: str) -> dict[str, Any]:
+    """A JSON Schema shipped in ``bench/schemas``."""
+    text = resources.files("bench.schemas").joinpath(name).read_text(encoding="utf-8")
+    schema: dict[str, Any] = json.loads(text)
+    return schema
+
+
+@cache
+def _registry() -> Registry:
+    """Every shipped schema, addressable by its ``$id`` (``urn:crawl-bench:NAME``)."""
+    resources_: list[tuple[str, Resource]] = []
+    for entry in resources.files("bench.schemas").iterdir():
+        if entry.name.endswith(".schema.json"):
+            contents = json.loads(entry.read_text(encoding="utf-8"))
+            resources_.append((contents["$id"], Resource.from_contents(contents)))
+    return Registry().with_resources(resources_)
+
+
+def validate(doc: Document, schema: dict[str, Any], cls: type[InputError] = InputError) -> None:
+    """Raise ``cls`` for the first schema violation in file order."""
+    validator = jsonschema.Draft202012Validator(schema, registry=_registry())
+    errors = list(validator.iter_errors(doc.data))
+    if not errors:
+        return
+    problems = [_explain(doc, e) for e in errors]
+    problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
+    line, key_path, message = problems[0]
+    more = f" (and {len(problems) - 1} more problem(s))" if len(problems) > 1 else ""
+    raise cls(message + more, path=doc.path, line=line, key=dotted(key_path) or None)
+
+
+def _explain(doc: Document, err: jsonschema.ValidationError) -> tuple[int | None, KeyPath, str]:
+    """Turn a jsonschema error into (line, key path, message) in the bench's words."""
+    kp: KeyPath = tuple(err.absolute_path)
+    inst = err.instance
+    if err.validator == "additionalProperties" and isinstance(inst, dict):
+        allowed = set(err.schema.get("properties", {}))
+        unknown = sorted(k for k in inst if k not in allowed)
+        if unknown:
+            key = unknown[0]
+            hint = difflib.get_close_matches(key, sorted(allowed), n=1, cutoff=0.6)
+            sugg = f"; did you mean '{hint[0]}'?" if hint else ""
+            valid = ", ".join(sorted(allowed))
+            msg = f"unknown key '{key}'{sugg} (valid keys here: {valid})"
+            return doc.line((*kp, key)), (*kp, key), msg
+    if err.validator == "required" and isinstance(inst, dict):
+        missing = [k for k in err.validator_value if k not in inst]
+        return doc.line(kp), kp, f"missing key '{missing[0]}'"
+    if err.validator in ("exclusiveMinimum", "minimum", "exclusiveMaximum", "maximum"):
+        bound = {
+            "exclusiveMinimum": "must be > ",
+            "minimum": "must be >= ",
+            "exclusiveMaximum": "must be < ",
+            "maximum": "must be <= ",
+        }[str(err.validator)]
+        return doc.line(kp), kp, f"value {inst!r} out of range: {bound}{err.validator_value}"
+    if err.validator == "type":
+        return doc.line(kp), kp, f"expected {err.validator_value}, got {inst!r}"
+    if err.validator == "enum":
+        options = ", ".join(repr(v) for v in err.validator_value)
+        hint = ""
+        if isinstance(inst, str):
+            close = difflib.get_close_matches(inst, [str(v) for v in err.validator_value], n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+        return doc.line(kp), kp, f"{inst!r} is not one of {options}{hint}"
+    if err.validator in ("minItems", "maxItems"):
+        return doc.line(kp), kp, f"expected {err.validator} {err.validator_value}, got {inst!r}"
+    return doc.line(kp), kp, err.message
