@@ -31,9 +31,7 @@ def _cmd_device(args: argparse.Namespace) -> int:
     arm = dev.arm
     print(f"device  {dev.name}  ({dev.path})")
     print(f"patient {dev.patient.name}  ({dev.patient_path})")
-    print(
-        "arm     l1={:.4f} l2={:.4f} l3={:.4f} l4={:.4f} m".format(*arm.lengths)
-    )
+    print("arm     l1={:.4f} l2={:.4f} l3={:.4f} l4={:.4f} m".format(*arm.lengths))
     return EXIT_OK
 
 

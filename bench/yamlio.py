@@ -109,16 +109,12 @@ def _build(
                 key = str(key)
             child = (*kp, key)
             if key in out:
-                raise cls(
-                    f"duplicate key '{key}'", path, knode.start_mark.line + 1, dotted(child)
-                )
+                raise cls(f"duplicate key '{key}'", path, knode.start_mark.line + 1, dotted(child))
             lines[child] = knode.start_mark.line + 1
             out[key] = _build(vnode, loader, child, lines, path, cls)
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [
-            _build(v, loader, (*kp, i), lines, path, cls) for i, v in enumerate(node.value)
-        ]
+        return [_build(v, loader, (*kp, i), lines, path, cls) for i, v in enumerate(node.value)]
     return loader.construct_object(node, deep=True)
 
 
@@ -147,9 +143,14 @@ def validate(doc: Document, schema: dict[str, Any], cls: type[InputError] = Inpu
     errors = list(validator.iter_errors(doc.data))
     if not errors:
         return
-    problems = [_explain(doc, e) for e in errors]
-    problems.sort(key=lambda p: (p[0] is None, p[0] or 0))
-    line, key_path, message = problems[0]
+    # A misspelt key is also a missing one: report the unknown key (it carries the suggestion)
+    # before any missing-key error, then everything else in file order.
+    rank = {"additionalProperties": 0, "required": 2}
+    problems = sorted(
+        ((rank.get(str(e.validator), 1), *_explain(doc, e)) for e in errors),
+        key=lambda p: (p[0], p[1] is None, p[1] or 0),
+    )
+    _, line, key_path, message = problems[0]
     more = f" (and {len(problems) - 1} more problem(s))" if len(problems) > 1 else ""
     raise cls(message + more, path=doc.path, line=line, key=dotted(key_path) or None)
 
@@ -158,8 +159,10 @@ def _explain(doc: Document, err: jsonschema.ValidationError) -> tuple[int | None
     """Turn a jsonschema error into (line, key path, message) in the bench's words."""
     kp: KeyPath = tuple(err.absolute_path)
     inst = err.instance
+    vv: Any = err.validator_value
+    schema: dict[str, Any] = err.schema if isinstance(err.schema, dict) else {}
     if err.validator == "additionalProperties" and isinstance(inst, dict):
-        allowed = set(err.schema.get("properties", {}))
+        allowed = set(schema.get("properties", {}))
         unknown = sorted(k for k in inst if k not in allowed)
         if unknown:
             key = unknown[0]
@@ -169,7 +172,7 @@ def _explain(doc: Document, err: jsonschema.ValidationError) -> tuple[int | None
             msg = f"unknown key '{key}'{sugg} (valid keys here: {valid})"
             return doc.line((*kp, key)), (*kp, key), msg
     if err.validator == "required" and isinstance(inst, dict):
-        missing = [k for k in err.validator_value if k not in inst]
+        missing = [k for k in vv if k not in inst]
         return doc.line(kp), kp, f"missing key '{missing[0]}'"
     if err.validator in ("exclusiveMinimum", "minimum", "exclusiveMaximum", "maximum"):
         bound = {
@@ -178,16 +181,16 @@ def _explain(doc: Document, err: jsonschema.ValidationError) -> tuple[int | None
             "exclusiveMaximum": "must be < ",
             "maximum": "must be <= ",
         }[str(err.validator)]
-        return doc.line(kp), kp, f"value {inst!r} out of range: {bound}{err.validator_value}"
+        return doc.line(kp), kp, f"value {inst!r} out of range: {bound}{vv}"
     if err.validator == "type":
-        return doc.line(kp), kp, f"expected {err.validator_value}, got {inst!r}"
+        return doc.line(kp), kp, f"expected {vv}, got {inst!r}"
     if err.validator == "enum":
-        options = ", ".join(repr(v) for v in err.validator_value)
-        hint = ""
+        options = ", ".join(repr(v) for v in vv)
+        suggestion = ""
         if isinstance(inst, str):
-            close = difflib.get_close_matches(inst, [str(v) for v in err.validator_value], n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-        return doc.line(kp), kp, f"{inst!r} is not one of {options}{hint}"
+            close = difflib.get_close_matches(inst, [str(v) for v in vv], n=1)
+            suggestion = f"; did you mean '{close[0]}'?" if close else ""
+        return doc.line(kp), kp, f"{inst!r} is not one of {options}{suggestion}"
     if err.validator in ("minItems", "maxItems"):
-        return doc.line(kp), kp, f"expected {err.validator} {err.validator_value}, got {inst!r}"
+        return doc.line(kp), kp, f"expected {err.validator} {vv}, got {inst!r}"
     return doc.line(kp), kp, err.message

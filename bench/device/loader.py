@@ -54,15 +54,14 @@ def load_device(path: str | Path | None = None, patient: str | Path | None = Non
 def _load_device(path: str, patient_path: str | None) -> Device:
     doc = load_yaml(path, DeviceError)
     validate(doc, load_schema("device.schema.json"), DeviceError)
-    data = dict(doc.data)
-    pdoc, pkp = doc, ("patient",)
+    pdoc: Document = doc
+    pkp: KeyPath = ("patient",)
     if patient_path is not None:
         pdoc, pkp = load_patient_doc(patient_path), ()
-        data["patient"] = pdoc.data
-    patient = _build(Patient, pdoc.data if pkp == () else data["patient"], pdoc, pkp)
-    rest = {k: v for k, v in data.items() if k != "patient"}
-    dev = _build(Device, {**rest, "patient": None}, doc, (), skip={"patient", "path", "patient_path"})
-    dev = dataclasses.replace(dev, patient=patient, path=path, patient_path=patient_path or path)
+    pdata = pdoc.data if patient_path is not None else doc.data["patient"]
+    patient = _build(Patient, pdata, pdoc, pkp)
+    fixed = {"patient": patient, "path": path, "patient_path": patient_path or path}
+    dev = _build(Device, doc.data, doc, (), fixed)
     _check_consistency(dev, doc, pdoc, pkp)
     return dev
 
@@ -92,20 +91,25 @@ def _resolve_patient(patient: str | Path) -> Path:
 
 
 def _build(
-    cls: type[T], data: dict[str, Any], doc: Document, kp: KeyPath, skip: set[str] | None = None
+    cls: type[T],
+    data: dict[str, Any],
+    doc: Document,
+    kp: KeyPath,
+    fixed: dict[str, Any] | None = None,
 ) -> T:
-    """Build dataclass ``cls`` from ``data``; a field ``x_rad`` reads key ``x_deg``."""
+    """Build dataclass ``cls`` from ``data``; a field ``x_rad`` reads key ``x_deg``.
+
+    Fields named in ``fixed`` take the given value instead of a key of ``data``.
+    """
     hints = typing.get_type_hints(cls)
-    kwargs: dict[str, Any] = {}
+    kwargs: dict[str, Any] = dict(fixed or {})
     for f in dataclasses.fields(cls):  # type: ignore[arg-type]
-        if skip and f.name in skip:
+        if f.name in kwargs:
             continue
         key, scale = f.name, 1.0
         if key.endswith("_rad") and key not in data:
             key, scale = key[: -len("_rad")] + "_deg", math.pi / 180.0
         kwargs[f.name] = _value(hints[f.name], data[key], doc, (*kp, key), scale)
-    for name in skip or ():
-        kwargs.setdefault(name, None if name == "patient" else "")
     return cls(**kwargs)
 
 
@@ -119,11 +123,11 @@ def _value(tp: Any, value: Any, doc: Document, kp: KeyPath, scale: float) -> Any
         if lo > hi:
             raise doc.error(f"range min {value[0]} > max {value[1]}", kp, DeviceError)
         return Range(lo * scale, hi * scale)
-    if dataclasses.is_dataclass(tp):
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         # a table under a "_deg" key ("joint_ranges_deg: {shoulder: [51, 135]}") scales whole
         if scale != 1.0:
             return _build_scaled(tp, value, doc, kp, scale)
-        return _build(tp, value, doc, kp)  # type: ignore[type-var]
+        return _build(tp, value, doc, kp)
     if origin is tuple:
         return tuple(float(v) * scale if isinstance(v, int | float) else v for v in value)
     if tp is float:
@@ -176,8 +180,7 @@ def _check_consistency(dev: Device, doc: Document, pdoc: Document, pkp: KeyPath)
             m.handle.travel_x_m.contains(m.knee_pad.handle_home_x_m),
             doc,
             ("machine", "knee_pad", "handle_home_x_m"),
-            f"{m.knee_pad.handle_home_x_m} outside handle travel_x_m "
-            f"{_fmt(m.handle.travel_x_m)}",
+            f"{m.knee_pad.handle_home_x_m} outside handle travel_x_m {_fmt(m.handle.travel_x_m)}",
         ),
         (
             dev.patient.wrist_to_grip_m <= dev.patient.hand_m,
