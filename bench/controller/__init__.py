@@ -1,0 +1,1 @@
+"""The reference controller: an executable model of what the trainer's firmware must do."""
