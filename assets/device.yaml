@@ -56,7 +56,9 @@ machine:
     travel_x_m: [0.80, 1.60]      # paper section 1: handle travel 80-160 cm, in machine X
     travel_z_m: [0.05, 1.00]      # vertical axis, handle height above the floor
     phi_deg: [60.0, 290.0]        # grip rotation (bevel gear), planar-chain angle phi
-    lateral_offset_m: 0.20        # |Y| of each handle plane; the shoulder joint takes the rest
+    # |Y| adjustment range of each handle plane: a per-patient setup puts the plane through the
+    # patient's shoulder (|Y| = half_shoulder_width_m), so the arm moves in the sagittal plane.
+    lateral_range_m: [0.15, 0.25]
     carriage_x_mass_kg: 6.0
     carriage_z_mass_kg: 4.0
     grip_mass_kg: 0.8

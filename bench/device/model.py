@@ -186,7 +186,7 @@ class Handle:
     travel_x_m: Range
     travel_z_m: Range
     phi_rad: Range
-    lateral_offset_m: float
+    lateral_range_m: Range  # |Y| of a handle plane, set per patient to the half shoulder width
     carriage_x_mass_kg: float
     carriage_z_mass_kg: float
     grip_mass_kg: float
