@@ -58,6 +58,33 @@ def test_round_trip_property(u: tuple[float, float, float], branch: int) -> None
     assert bool(res.ok) == (branch == 1)
 
 
+@settings(max_examples=300, deadline=None)
+@given(
+    pose=st.tuples(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-10.0, 10.0)),
+    branch=st.sampled_from([1, -1]),
+)
+def test_any_finite_pose_gives_finite_q_and_solved_poses_are_exact(
+    pose: tuple[float, float, float], branch: int
+) -> None:
+    res = ik(ARM, pose, branch=branch)
+    assert np.isfinite(res.q).all()
+    assert res.code in (0, UNREACHABLE, SINGULAR, OUTSIDE_RANGE)
+    if res.code in (0, OUTSIDE_RANGE):
+        back = fk(ARM, res.q)
+        np.testing.assert_allclose(back[:2], pose[:2], rtol=0, atol=1e-9)
+        assert abs(np.angle(np.exp(1j * (back[2] - pose[2])))) < 1e-9
+        assert branch * res.q[1] >= 0
+
+
+def test_shoulder_and_wrist_come_back_in_their_range_window() -> None:
+    q = np.array([1.4, 0.9, 0.3])
+    pose = fk(ARM, q)
+    for turns in (-2, 1, 3):
+        res = ik(ARM, pose + np.array([0.0, 0.0, 2 * math.pi * turns]))
+        assert res.ok
+        np.testing.assert_allclose(res.q, q, atol=1e-9)
+
+
 def test_range_limits_are_inside_with_the_tolerance() -> None:
     q = np.stack([ARM.q_min, ARM.q_max, 0.5 * (ARM.q_min + ARM.q_max)])
     res = ik(ARM, fk(ARM, q))
