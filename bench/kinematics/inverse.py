@@ -29,7 +29,7 @@ sqrt(eps) ~ 1.5e-8 in sin q2 at the workspace boundary, so the threshold sits we
 _TWO_PI = 2.0 * math.pi
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class IKResult:
     """Joint angles ``q`` (..., 3), ``ok`` (...) and the failure ``code`` (...) per pose.
 
@@ -94,6 +94,8 @@ def ik(arm: ArmModel, pose: ArrayLike, branch: ArrayLike = 1) -> IKResult:
 
 def _branch(branch: ArrayLike) -> FloatArray | None:
     """None for the +1 branch everywhere (no work), else a float array of +-1."""
+    if type(branch) is int and branch == 1:
+        return None
     b = np.asarray(branch, dtype=np.float64)
     if not np.all(np.abs(b) == 1.0):
         raise ValueError(f"branch must be +1 or -1 (elbow up/down), got {branch!r}")

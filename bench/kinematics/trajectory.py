@@ -1,9 +1,10 @@
 """Joint-space quintic trajectory with Robotics Toolbox ``jtraj`` semantics (paper section A.3).
 
 ``t`` is either an int number of steps (normalised time 0..1; derivatives per unit normalised
-time) or a time vector (normalised by ``max(t)``; derivatives per second), as in
-``roboticstoolbox.tools.trajectory.jtraj``. The polynomial is written as a blend of the end
-points plus Hermite velocity terms, so the first and last samples equal ``q0`` and ``q1`` exactly.
+time) or a time vector (normalised by ``max(t)``, so assumed to start at 0; derivatives per
+second), as in ``roboticstoolbox.tools.trajectory.jtraj``. The polynomial is written as a blend
+of the end points plus Hermite velocity terms, so the first and last samples equal ``q0`` and
+``q1`` exactly.
 """
 
 from __future__ import annotations
