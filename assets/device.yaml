@@ -28,12 +28,13 @@ trajectory:
   # q_i(t) = offset_i + scale * amplitude_i * wave_i(2 pi t / period_i), wave = -cos, sin, -cos.
   # As printed, eq. 4 spans 120/90/90 deg, wider than Table 1 (84/60/45 deg), and its zero
   # offsets are not recoverable, so the bench centres each joint in its Table 1 range and scales
-  # all amplitudes by one factor; 0.5 is the largest that fits the wrist (the tightest joint).
+  # all amplitudes by one factor; 0.5 is the largest that fits the wrist (the tightest joint)
+  # and would touch both its limits, so the default keeps a 2.25 deg margin at each end.
   periods_s: [24.0, 12.0, 12.0]
   amplitudes_deg: [60.0, 45.0, 45.0]
   waves: [-cos, sin, -cos]
   offsets_deg: [93.0, 60.0, 22.5]
-  default_amplitude_scale: 0.5
+  default_amplitude_scale: 0.45
 
 machine:
   bed:

@@ -92,7 +92,8 @@ def test_too_large_amplitude_raises_a_readable_error() -> None:
     assert "-4.5" in msg and "49.5" in msg
     assert "largest scale that fits is 0.5" in msg
     with pytest.raises(ValueError, match=r"shoulder range \[51, 135\] deg: it reaches 153 deg"):
-        crawl(ARM, dataclasses.replace(SPEC, amplitudes_rad=(2 * math.pi / 3, 0.0, 0.0)), T)
+        spec = dataclasses.replace(SPEC, amplitudes_rad=(2 * math.pi / 3, 0.0, 0.0))
+        crawl(ARM, spec, T, amplitude_scale=0.5)
     q, _, _ = crawl(ARM, SPEC, T, amplitude_scale=1.0, check_range=False)
     assert q[:, 2].max() > ARM.q_max[2]
 
