@@ -1,0 +1,130 @@
+"""Open a python-can bus from one spec string.
+
+=================================  ============================================================
+``virtual`` / ``virtual:NAME``     in-process bus (python-can ``virtual``); frames keep the
+                                   sender's timestamp, so bench time survives the trip
+``socketcan:vcan0``                Linux SocketCAN; see :mod:`bench.canbus.vcan` to bring vcan0 up
+``remote:ws://127.0.0.1:PORT``     python-can-remote client: the cross-process bus (start the
+                                   server with :func:`bench.canbus.remote.start_server`)
+``INTERFACE:CHANNEL[@BITRATE]``    any other python-can interface, e.g. ``pcan:PCAN_USBBUS1@500000``
+=================================  ============================================================
+
+Backends are picked from a small registry and python-can imports the interface module lazily,
+so a missing vendor library only matters to the spec that needs it.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import can
+
+from bench.errors import BusError
+
+log = logging.getLogger(__name__)
+
+DEFAULT_VIRTUAL_CHANNEL = "crawl-bench"
+DEFAULT_BITRATE = 1_000_000
+
+
+@dataclass(frozen=True)
+class BusSpec:
+    interface: str
+    channel: str | None
+    bitrate: int | None
+    text: str
+
+
+def parse_spec(spec: str) -> BusSpec:
+    """``"pcan:PCAN_USBBUS1@500000"`` -> BusSpec("pcan", "PCAN_USBBUS1", 500000)."""
+    text = spec.strip()
+    if not text:
+        raise BusError("empty bus spec (try 'virtual', 'socketcan:vcan0', 'remote:ws://...')")
+    iface, sep, rest = text.partition(":")
+    iface = iface.strip().lower()
+    channel: str | None = rest if sep else None
+    bitrate: int | None = None
+    if channel and iface != "remote" and "@" in channel:
+        channel, _, rate = channel.rpartition("@")
+        try:
+            bitrate = int(float(rate))
+        except ValueError:
+            raise BusError(f"bus spec '{spec}': bitrate '{rate}' is not a number") from None
+    if channel == "":
+        channel = None
+    return BusSpec(iface, channel, bitrate, text)
+
+
+def _open_virtual(s: BusSpec, **kw: Any) -> can.BusABC:
+    kw.setdefault("preserve_timestamps", True)
+    return can.Bus(interface="virtual", channel=s.channel or DEFAULT_VIRTUAL_CHANNEL, **kw)
+
+
+def _open_socketcan(s: BusSpec, **kw: Any) -> can.BusABC:
+    channel = s.channel or "vcan0"
+    if not os.path.exists(f"/sys/class/net/{channel}"):
+        raise BusError(
+            f"bus spec '{s.text}': no network interface '{channel}' "
+            f"(for a virtual one run 'bench vcan-up {channel}', see bench/canbus/README.md)"
+        )
+    return can.Bus(interface="socketcan", channel=channel, **kw)
+
+
+def _open_remote(s: BusSpec, **kw: Any) -> can.BusABC:
+    if not s.channel:
+        raise BusError(f"bus spec '{s.text}': give the server, e.g. remote:ws://127.0.0.1:54701")
+    try:
+        import can_remote  # noqa: F401  (python-can finds it through its entry point)
+    except ImportError:
+        raise BusError(
+            f"bus spec '{s.text}': python-can-remote is not installed"
+            " (pip install python-can-remote)"
+        ) from None
+    url = s.channel if "://" in s.channel else f"ws://{s.channel}"
+    return can.Bus(interface="remote", channel=url, **kw)
+
+
+def _open_generic(s: BusSpec, **kw: Any) -> can.BusABC:
+    if s.interface not in can.VALID_INTERFACES:
+        import difflib
+
+        known = sorted(set(can.VALID_INTERFACES) | set(BACKENDS))
+        hint = difflib.get_close_matches(s.interface, known, n=1)
+        sugg = f"; did you mean '{hint[0]}'?" if hint else ""
+        raise BusError(f"bus spec '{s.text}': unknown interface '{s.interface}'{sugg}")
+    if s.bitrate is not None:
+        kw["bitrate"] = s.bitrate
+    return can.Bus(interface=s.interface, channel=s.channel, **kw)
+
+
+BACKENDS: dict[str, Callable[..., can.BusABC]] = {
+    "virtual": _open_virtual,
+    "socketcan": _open_socketcan,
+    "remote": _open_remote,
+}
+
+
+def open_bus(spec: str = "virtual", **kwargs: Any) -> can.BusABC:
+    """A python-can bus for ``spec``; extra keyword arguments go to the interface.
+
+    The result is python-can's own bus object: a context manager with an idempotent
+    ``shutdown()``. Every failure is a :class:`~bench.errors.BusError` naming the spec.
+    """
+    s = parse_spec(spec)
+    opener = BACKENDS.get(s.interface, _open_generic)
+    if s.bitrate is not None and s.interface in BACKENDS and s.interface != "virtual":
+        kwargs.setdefault("bitrate", s.bitrate)
+    try:
+        bus = opener(s, **kwargs)
+    except BusError:
+        raise
+    except (can.CanError, OSError, ImportError, ValueError, TypeError, NotImplementedError) as exc:
+        raise BusError(f"bus spec '{spec}': cannot open: {exc}") from exc
+    except Exception as exc:  # third-party backends raise their own types (e.g. RemoteError)
+        raise BusError(f"bus spec '{spec}': cannot open: {type(exc).__name__}: {exc}") from exc
+    log.debug("opened bus %s: %s", spec, getattr(bus, "channel_info", ""))
+    return bus
