@@ -83,8 +83,8 @@ def fit_to_rom(
     new_arm = dataclasses.replace(arm, ranges=JointRanges(*ranges))
     new_spec = dataclasses.replace(
         spec,
-        offsets_rad=tuple(offsets),
-        amplitudes_rad=tuple(amps),  # type: ignore[arg-type]
+        offsets_rad=(offsets[0], offsets[1], offsets[2]),
+        amplitudes_rad=(amps[0], amps[1], amps[2]),
     )
     return new_arm, new_spec
 
