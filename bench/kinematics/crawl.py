@@ -12,10 +12,11 @@ bench keeps the form and replaces the offsets (``trajectory`` in ``assets/device
     q_i(t) = offset_i + s * amplitude_i * wave_i(2 pi k t / period_i + phase * P / period_i)
 
 i.e. ``q_i = offset_i + s * (theta_i_paper(k t + tau) - paper_offset_i)``, where ``s`` is the
-amplitude scale (``default_amplitude_scale``, 0.45 for the reference machine; 0.5 is the largest
-that fits the wrist), ``k`` the speed scale and ``P`` the fundamental (longest) period, 24 s. The phase
-offset is an angle of that fundamental, a time shift ``tau = phase / (2 pi) * P / k``: ``pi``
-puts the other side half a crawl cycle later (alternating mode), the shoulder in anti-phase.
+amplitude scale (``default_amplitude_scale``, 0.45 for the reference machine; 0.5 is the
+largest that fits the wrist), ``k`` the speed scale and ``P`` the fundamental (longest) period,
+24 s. The phase offset is an angle of that fundamental, a time shift
+``tau = phase / (2 pi) * P / k``: ``pi`` puts the other side half a crawl cycle later
+(alternating mode), the shoulder in anti-phase.
 """
 
 from __future__ import annotations
