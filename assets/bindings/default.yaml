@@ -121,19 +121,19 @@ roles:
   setup.heartbeat.protocol_major: SetupActuators_Heartbeat.ProtocolMajor
   setup.heartbeat.protocol_minor: SetupActuators_Heartbeat.ProtocolMinor
   # left handle force sensor
-  left.force.status: LeftHandleForce.Status
-  left.force.fx: LeftHandleForce.Fx
-  left.force.fz: LeftHandleForce.Fz
-  left.force.torque: LeftHandleForce.Torque
+  left.force.reading.status: LeftHandleForce.Status
+  left.force.reading.fx: LeftHandleForce.Fx
+  left.force.reading.fz: LeftHandleForce.Fz
+  left.force.reading.torque: LeftHandleForce.Torque
   left.force.heartbeat.state: LeftForceSensor_Heartbeat.NodeState
   left.force.heartbeat.fault: LeftForceSensor_Heartbeat.FaultCode
   left.force.heartbeat.protocol_major: LeftForceSensor_Heartbeat.ProtocolMajor
   left.force.heartbeat.protocol_minor: LeftForceSensor_Heartbeat.ProtocolMinor
   # right handle force sensor
-  right.force.status: RightHandleForce.Status
-  right.force.fx: RightHandleForce.Fx
-  right.force.fz: RightHandleForce.Fz
-  right.force.torque: RightHandleForce.Torque
+  right.force.reading.status: RightHandleForce.Status
+  right.force.reading.fx: RightHandleForce.Fx
+  right.force.reading.fz: RightHandleForce.Fz
+  right.force.reading.torque: RightHandleForce.Torque
   right.force.heartbeat.state: RightForceSensor_Heartbeat.NodeState
   right.force.heartbeat.fault: RightForceSensor_Heartbeat.FaultCode
   right.force.heartbeat.protocol_major: RightForceSensor_Heartbeat.ProtocolMajor

@@ -59,7 +59,7 @@ def _build_roles() -> dict[str, bool]:
     r.update(_heartbeat("setup", True))
     for side in SIDES:
         for f in ("status", "fx", "fz", "torque"):
-            r[f"{side}.force.{f}"] = True
+            r[f"{side}.force.reading.{f}"] = True
         r.update(_heartbeat(f"{side}.force", True))
     for f in ("state", "estop_pressed", "estop_latched", "sto_active", "reason", "limit_switches"):
         r[f"safety.status.{f}"] = f in ("state", "estop_pressed", "estop_latched")
@@ -170,7 +170,8 @@ def _load(path: str) -> Binding:
     try:
         codec = Codec(dbc_path, e2e)
     except CodecError as exc:
-        key: tuple[str, ...] = ("e2e", exc.message) if exc.message in e2e else ("dbc",)
+        bad = exc.message
+        key = ("e2e", bad) if bad is not None and bad in e2e else ("dbc",)
         raise doc.error(str(exc), key) from None
     except BusError as exc:
         raise doc.error(str(exc), ("dbc",)) from None

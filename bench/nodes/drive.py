@@ -1,0 +1,209 @@
+"""An emulated servo drive: CiA 402 state machine, setpoints into the plant, status out.
+
+State machine (CiA 402 device profile, the transitions a controlword command causes)::
+
+    NotReadyToSwitchOn --(self test done)--> SwitchOnDisabled
+    SwitchOnDisabled   --Shutdown--> ReadyToSwitchOn
+    ReadyToSwitchOn    --SwitchOn--> SwitchedOn     --EnableOperation--> OperationEnabled
+    ReadyToSwitchOn    --EnableOperation--> OperationEnabled   (3 + 4 in one go, as drives do)
+    SwitchedOn         --Shutdown--> ReadyToSwitchOn
+    OperationEnabled   --DisableOperation--> SwitchedOn, --Shutdown--> ReadyToSwitchOn
+    OperationEnabled   --QuickStop--> QuickStopActive (holds position) --EnableOperation--> back
+    any enabled state  --DisableVoltage--> SwitchOnDisabled
+    ReadyToSwitchOn/SwitchedOn/QuickStopActive --QuickStop or DisableVoltage--> SwitchOnDisabled
+    any --fault--> FaultReactionActive --(motor stopped, power off)--> Fault
+    Fault --FaultReset (rising edge, cause gone)--> SwitchOnDisabled
+
+Faults: the plant's own (following error, overload, e-stop), safe torque off from the safety
+node, setpoint timeout while enabled, too many rejected setpoint frames in a row (bad CRC,
+stale or skipped counter, out-of-range value), protocol major version mismatch.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import TYPE_CHECKING
+
+from bench.nodes.base import CommandWatch, Node, NodeConfig
+from bench.nodes.codes import DriveCommand, DriveState, FaultCode
+from bench.plant.api import DriveStatus
+
+if TYPE_CHECKING:
+    from bench.canbus.binding import Binding
+    from bench.plant.api import Plant
+
+log = logging.getLogger(__name__)
+
+S = DriveState
+C = DriveCommand
+
+_ENABLED = (S.OPERATION_ENABLED, S.QUICK_STOP_ACTIVE)
+
+
+class DriveNode(Node):
+    """One servo drive of a handle axis (``left.handle_x`` ...)."""
+
+    def __init__(self, axis: str, plant: Plant, binding: Binding,
+                 config: NodeConfig | None = None) -> None:
+        super().__init__(axis, plant, binding, config)
+        self.axis = axis
+        self.name = binding.codec.spec(binding.message(f"{axis}.status.state")).senders[0]
+        self.state = S.NOT_READY_TO_SWITCH_ON
+        self.command = C.DISABLE_VOLTAGE
+        self.position = 0.0
+        self.velocity = 0.0
+        self.hold_position: float | None = None
+        self.watch = CommandWatch(self.config)
+        self.sto = False
+        self._reset_prev = False
+        self._plant_enabled: bool | None = None
+        self._setpoint_msg = binding.message(f"{axis}.setpoint.position")
+        self.transitions: list[tuple[float, DriveState, DriveState]] = []
+
+    def rx_prefixes(self) -> list[str]:
+        return [f"{self.axis}.setpoint", "safety.status"]
+
+    def tx_prefixes(self) -> list[str]:
+        return [f"{self.axis}.status", *super().tx_prefixes()]
+
+    # -- inputs ---------------------------------------------------------------------------
+    def on_rx(self, message: str, roles: dict[str, float], t_s: float) -> None:
+        p = f"{self.axis}.setpoint."
+        if p + "position" in roles:
+            self.watch.ok(t_s)
+            try:
+                self.command = C(int(roles[p + "command"]))
+            except (KeyError, ValueError):
+                self.command = C.DISABLE_VOLTAGE
+            self.position = roles[p + "position"]
+            self.velocity = roles.get(p + "velocity", 0.0)
+        sto = roles.get("safety.status.sto_active")
+        if sto is None:
+            sto = roles.get("safety.status.estop_latched")
+        if sto is not None:
+            self.sto = bool(sto)
+
+    def on_reject(self, message: str, kind: str, t_s: float) -> None:
+        super().on_reject(message, kind, t_s)
+        if message != self._setpoint_msg:
+            return
+        code = self.watch.reject(kind)
+        if code is not None and self.state not in (S.FAULT, S.FAULT_REACTION_ACTIVE):
+            log.warning("%s: %d rejected setpoints in a row (%s): fault", self.name,
+                        self.watch.in_row, kind)
+            self.fault(code, t_s)
+
+    # -- state machine --------------------------------------------------------------------
+    def _go(self, new: DriveState, t_s: float) -> None:
+        if new != self.state:
+            self.transitions.append((t_s, self.state, new))
+            log.debug("%s: %s -> %s at %.4f s", self.name, self.state.name, new.name, t_s)
+            if new == S.QUICK_STOP_ACTIVE:
+                self.hold_position = self.plant.read(self.axis).position
+            self.state = new
+
+    def fault(self, code: FaultCode, t_s: float) -> None:
+        self.fault_code = code
+        self._go(S.FAULT_REACTION_ACTIVE, t_s)
+
+    def update(self, t_s: float, dt_s: float) -> None:
+        super().update(t_s, dt_s)
+        reset = self.command == C.FAULT_RESET
+        reset_edge = reset and not self._reset_prev
+        self._reset_prev = reset
+        if self.state == S.NOT_READY_TO_SWITCH_ON:
+            self._go(S.SWITCH_ON_DISABLED, t_s)
+        if self.state == S.FAULT_REACTION_ACTIVE:
+            self._go(S.FAULT, t_s)  # the reaction (power off) takes one step
+        elif self.state == S.FAULT:
+            if reset_edge:
+                self.plant.reset_fault(self.axis)
+                if not self.sto and self.protocol_ok:
+                    self.fault_code = FaultCode.NONE
+                    self.watch.in_row = 0
+                    self.watch.last_ok_s = None
+                    self._go(S.SWITCH_ON_DISABLED, t_s)
+        else:
+            reading = self.plant.read(self.axis)
+            if reading.status & DriveStatus.FAULT:
+                self.fault(_plant_fault(int(reading.fault_code)), t_s)
+            elif self.sto and self.state in (*_ENABLED, S.SWITCHED_ON):
+                self.fault(FaultCode.ESTOP, t_s)
+            elif self.state in _ENABLED and self.watch.timed_out(t_s):
+                log.warning("%s: no valid setpoint for %.3f s: fault", self.name,
+                            t_s - (self.watch.last_ok_s or 0.0))
+                self.fault(FaultCode.COMM_TIMEOUT, t_s)
+            elif not self.protocol_ok and self.state in (*_ENABLED, S.SWITCHED_ON):
+                self.fault(FaultCode.PROTOCOL_MISMATCH, t_s)
+            else:
+                self._command(t_s)
+        self._drive_plant()
+
+    def _command(self, t_s: float) -> None:
+        st, cmd = self.state, self.command
+        if cmd == C.DISABLE_VOLTAGE:
+            if st != S.SWITCH_ON_DISABLED:
+                self._go(S.SWITCH_ON_DISABLED, t_s)
+            return
+        if st == S.SWITCH_ON_DISABLED:
+            if cmd == C.SHUTDOWN and not self.sto and self.protocol_ok:
+                self._go(S.READY_TO_SWITCH_ON, t_s)
+        elif st == S.READY_TO_SWITCH_ON:
+            if cmd == C.SWITCH_ON:
+                self._go(S.SWITCHED_ON, t_s)
+            elif cmd == C.ENABLE_OPERATION:
+                self._go(S.SWITCHED_ON, t_s)
+                self._enter_operation(t_s)
+            elif cmd == C.QUICK_STOP:
+                self._go(S.SWITCH_ON_DISABLED, t_s)
+        elif st == S.SWITCHED_ON:
+            if cmd == C.ENABLE_OPERATION:
+                self._enter_operation(t_s)
+            elif cmd == C.SHUTDOWN:
+                self._go(S.READY_TO_SWITCH_ON, t_s)
+            elif cmd == C.QUICK_STOP:
+                self._go(S.SWITCH_ON_DISABLED, t_s)
+        elif st == S.OPERATION_ENABLED:
+            if cmd in (C.DISABLE_OPERATION, C.SWITCH_ON):
+                self._go(S.SWITCHED_ON, t_s)
+            elif cmd == C.SHUTDOWN:
+                self._go(S.READY_TO_SWITCH_ON, t_s)
+            elif cmd == C.QUICK_STOP:
+                self._go(S.QUICK_STOP_ACTIVE, t_s)
+        elif st == S.QUICK_STOP_ACTIVE and cmd == C.ENABLE_OPERATION:
+            self._enter_operation(t_s)
+
+    def _enter_operation(self, t_s: float) -> None:
+        self.watch.last_ok_s = self.watch.last_ok_s if self.watch.last_ok_s is not None else t_s
+        self._go(S.OPERATION_ENABLED, t_s)
+
+    def _drive_plant(self) -> None:
+        on = self.state in _ENABLED
+        if on != self._plant_enabled:
+            self.plant.enable(self.axis, on)
+            self._plant_enabled = on
+        if self.state == S.OPERATION_ENABLED:
+            self.plant.command(self.axis, self.position, self.velocity)
+        elif self.state == S.QUICK_STOP_ACTIVE and self.hold_position is not None:
+            self.plant.command(self.axis, self.hold_position, 0.0)
+
+    # -- outputs --------------------------------------------------------------------------
+    def tx(self, prefix: str, t_s: float) -> dict[str, float]:
+        if prefix != f"{self.axis}.status":
+            return super().tx(prefix, t_s)
+        r = self.plant.read(self.axis)
+        p = prefix + "."
+        return {
+            p + "state": int(self.state),
+            p + "position": r.position,
+            p + "velocity": r.velocity,
+            p + "torque": r.effort,
+            p + "fault": int(self.fault_code),
+        }
+
+
+def _plant_fault(code: int) -> FaultCode:
+    try:
+        return FaultCode(code) if code else FaultCode.INTERNAL
+    except ValueError:
+        return FaultCode.INTERNAL
