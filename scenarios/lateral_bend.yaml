@@ -1,0 +1,20 @@
+# yaml-language-server: $schema=../bench/schemas/scenario.schema.json
+#
+# Correction training. Proves that the tail stepper bends the patient to the target angle and
+# holds it, loses no steps on the way, and returns to ready when the hold is over.
+name: lateral_bend
+description: >-
+  Lateral bend: the tail stage reaches 10 deg within 0.5 deg and holds it for 5 s with no lost
+  steps, then the session ends in ready.
+steps:
+  - setup: {}
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+  - hmi: {command: start, mode: lateral_bend, bend_deg: 10, hold_s: 5, repetitions: 1}
+  - wait: {until: running, timeout_s: 1}
+  - wait: {until: ready, timeout_s: 40}
+checks:
+  - bend_angle: {target_deg: 10, tol_deg: 0.5}
+  - lost_steps: {max_steps: 0}
+  - velocity_limit: {}
+  - final_state: {state: ready, fault: none}
