@@ -188,7 +188,9 @@ def _check_roles(
         kp = ("roles", role)
         if role not in ROLES:
             raise doc.error(f"unknown role '{role}'{_hint(role, ROLES)}", kp)
-        msg, _, sig = target.partition(".")
+        msg, dot, sig = target.partition(".")
+        if not dot or not msg or not sig or "." in sig:
+            raise doc.error(f"expected 'Message.Signal', got {target!r}", kp)
         try:
             spec = codec.spec(msg)
         except CodecError:
