@@ -7,6 +7,7 @@ import importlib
 import logging
 import pkgutil
 import sys
+from typing import Any
 
 import bench.perf
 from bench.errors import BenchError, InputError
@@ -35,6 +36,60 @@ def _cmd_device(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _overrides(items: list[str] | None) -> dict[str, Any]:
+    """``-p speed=0.5`` -> ``{"speed": 0.5}`` (the value is read as YAML)."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise InputError(f"-p {item!r}: expected NAME=VALUE")
+        out[name.strip()] = yaml.safe_load(value)
+    return out
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from bench.scenario import validate_paths
+
+    v = validate_paths(args.paths, _overrides(args.param))
+    for err in v.errors:
+        print(err)
+    bad = len(v.errors)
+    print(
+        f"{len(v.files)} file(s), {len(v.scenarios)} scenario(s) valid"
+        if not bad
+        else f"{bad} error(s); {len(v.scenarios)} scenario(s) valid",
+        file=sys.stderr if bad else sys.stdout,
+    )
+    return EXIT_INVALID if bad else EXIT_OK
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    from bench.scenario import validate_paths
+
+    v = validate_paths(args.paths or ["scenarios"], _overrides(args.param))
+    rows = [("id", "name", "file", "proves")]
+    for s in v.scenarios:
+        proves = " ".join(s.description.split())
+        rows.append((s.full_id, s.name, f"{s.path}:{s.line}", proves))
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    for r in rows:
+        cells = [f"{c:<{w}}" for c, w in zip(r, widths, strict=False)]
+        print("  ".join([*cells, r[3]]).rstrip())
+    for err in v.errors:
+        print(err, file=sys.stderr)
+    return EXIT_INVALID if v.errors else EXIT_OK
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    from bench.report import exit_code, format_table, read_report
+
+    report = read_report(args.dir)
+    print(format_table(report))
+    return exit_code(report.results)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bench", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -49,6 +104,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--device", default=None, help="device YAML (default: the reference machine)")
     p.add_argument("--patient", default=None, help="patient file or shipped patient name")
     p.set_defaults(func=_cmd_device)
+
+    p = sub.add_parser(
+        "validate",
+        help="check scenario files (exit 0 all valid, 2 invalid; errors as file:line: key: msg)",
+    )
+    p.add_argument("paths", nargs="+", help="scenario files or directories")
+    p.add_argument("-p", "--param", action="append", metavar="NAME=VALUE", help="override")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("list", help="the scenarios under PATHS, parametrisations expanded")
+    p.add_argument("paths", nargs="*", help="scenario files or directories (default scenarios/)")
+    p.add_argument("-p", "--param", action="append", metavar="NAME=VALUE", help="override")
+    p.set_defaults(func=_cmd_list)
+
+    p = sub.add_parser("show", help="summary table of a report directory")
+    p.add_argument("dir", help="a report directory (with report.json)")
+    p.set_defaults(func=_cmd_show)
     return parser
 
 
