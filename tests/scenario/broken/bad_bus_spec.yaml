@@ -1,0 +1,12 @@
+# expect: semantic 5: 'socketcan' needs a channel
+# yaml-language-server: $schema=../../../bench/schemas/scenario.schema.json
+name: bad_bus_spec
+description: socketcan without a channel
+bus: socketcan  # <- here
+steps:
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+  - hmi: {command: start, mode: passive_sync, speed: 1.0}
+  - wait: {for_s: 5}
+checks:
+  - tracking: {max_deg: 1.0}

@@ -1,0 +1,11 @@
+# expect: semantic 3: may use only letters, digits
+# yaml-language-server: $schema=../../../bench/schemas/scenario.schema.json
+name: bad name  # <- here
+description: a name with spaces
+steps:
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+  - hmi: {command: start, mode: passive_sync, speed: 1.0}
+  - wait: {for_s: 5}
+checks:
+  - tracking: {max_deg: 1.0}
