@@ -288,6 +288,16 @@ class E2EState:
             raise CounterError(f"counter {counter} skipped, expected {want}", name,
                                "counter_skipped")
 
+    def seen_bad(self, name: str) -> None:
+        """A frame of ``name`` arrived but failed another check (CRC, range, DLC).
+
+        It used one counter value, so the expectation moves on by one: one corrupted frame is
+        one rejection, not two (the next good frame would otherwise look like a skip).
+        """
+        last = self._rx.get(name)
+        if last is not None:
+            self._rx[name] = (last + 1) % COUNTER_MODULO
+
     def resync(self, name: str | None = None) -> None:
         """Forget the last counter seen (after a timeout: the next frame is accepted)."""
         if name is None:

@@ -19,7 +19,7 @@ import can
 
 from bench.canbus.clock import BenchClock
 from bench.canbus.codec import Codec, Decoded, E2EState, default_codec
-from bench.canbus.errors import CodecError
+from bench.canbus.errors import CodecError, CounterError
 from bench.canbus.faults import FaultInjector
 from bench.canbus.load import BusLoadMeter
 from bench.canbus.recorder import Recorder
@@ -57,6 +57,7 @@ class RxStats:
     by_message: Counter[tuple[str, str]] = field(default_factory=Counter)
     sent: int = 0
     send_errors: int = 0
+    looped_back: int = 0  # own frames handed to this port's users (see CanPort.loopback)
 
     @property
     def rejected_total(self) -> int:
@@ -88,6 +89,10 @@ class CanPort:
         self.max_poll = max_poll
         self.e2e = E2EState()
         self.stats = RxStats()
+        #: ids of frames this port sends that its own users also consume: a CAN controller does
+        #: not receive its own frames, but the other nodes on one host must hear each other
+        self.loopback: set[int] = set()
+        self._echo: list[can.Message] = []
         self._closed = False
 
     # -- send -----------------------------------------------------------------------------
@@ -115,6 +120,8 @@ class CanPort:
             log.warning("%s: send of 0x%03X failed: %s", self.name, msg.arbitration_id, exc)
             return
         self.stats.sent += 1
+        if msg.arbitration_id in self.loopback:
+            self._echo.append(msg)
         if self.recorder is not None:
             self.recorder.record(msg, now, is_rx=False)
         if self.meter is not None:
@@ -155,6 +162,14 @@ class CanPort:
             raw.extend(self.injector.due(now, "rx"))
         for msg in raw:
             out.append(self._check(msg, now))
+        if self._echo:
+            echo, self._echo = self._echo, []
+            for msg in echo:
+                f = self._check(msg, now)
+                if f.ok:
+                    self.stats.accepted -= 1
+                    self.stats.looped_back += 1
+                out.append(f)
         if self.recorder is not None:
             self.recorder.flush()
         return out
@@ -171,6 +186,9 @@ class CanPort:
             dec = self.codec.decode(msg.arbitration_id, msg.data)
             self.e2e.check_rx(dec.name, dec.counter)
         except CodecError as exc:
+            if not isinstance(exc, CounterError):
+                # the frame took a counter slot: the next good one is not a skip
+                self.e2e.seen_bad(spec.name)
             return self._reject(RxFrame(msg, now, error=exc, kind=exc.kind, name=spec.name))
         except Exception as exc:  # anything else is a codec bug: count it, keep going
             log.exception("%s: unexpected error decoding 0x%03X", self.name, msg.arbitration_id)

@@ -114,6 +114,8 @@ class NodeHost:
                         log.warning("%s has no GenMsgCycleTime: %s never sends it", msg, node)
                         continue
                     self._periodic.append(_Periodic(node, prefix, msg, to_ns(cycle), 0))
+        sent = {p.message for p in self._periodic}
+        self.port.loopback |= {self.codec.spec(m).frame_id for m in sent if m in self._subs}
 
     def node(self, role: str) -> Node:
         """The node whose role prefix is ``role`` (``left.handle_x``, ``safety`` ...)."""
