@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable, Iterator
 
 import pytest
 from fakeplant import FakePlant
 
 from bench.canbus import BenchClock, CanPort, FaultInjector, FaultSpec, RxFrame, open_bus
 from bench.errors import InputError
-from bench.nodes import NodeHost
+from bench.nodes import DriveNode, NodeHost
 from bench.nodes.codes import DriveState, FaultCode
 
 STATUS = "LeftHandleX_Status"
@@ -48,8 +49,11 @@ class Harness:
         self.ctrl.close()
 
 
+Make = Callable[..., Harness]
+
+
 @pytest.fixture
-def make(vspec: str):  # type: ignore[no-untyped-def]
+def make(vspec: str) -> Iterator[Make]:
     made: list[Harness] = []
 
     def _make(*faults: FaultSpec) -> Harness:
@@ -62,14 +66,14 @@ def make(vspec: str):  # type: ignore[no-untyped-def]
         h.close()
 
 
-def test_no_fault_no_rejection(make) -> None:  # type: ignore[no-untyped-def]
+def test_no_fault_no_rejection(make: Make) -> None:
     h = make()
     h.run(0.3)
     assert h.ctrl.stats.rejected_total == 0
     assert len(h.times(STATUS)) == IN_300_MS
 
 
-def test_drop(make) -> None:  # type: ignore[no-untyped-def]
+def test_drop(make: Make) -> None:
     h = make(FaultSpec("drop", STATUS, start_s=0.1, end_s=0.15))
     h.run(0.3)
     t = h.times(STATUS)
@@ -79,7 +83,7 @@ def test_drop(make) -> None:  # type: ignore[no-untyped-def]
     assert h.injector.applied["drop"] == 10
 
 
-def test_delay(make) -> None:  # type: ignore[no-untyped-def]
+def test_delay(make: Make) -> None:
     h = make(FaultSpec("delay", STATUS, start_s=0.1, end_s=0.2, delay_s=0.05))
     h.run(0.4)
     t = h.times(STATUS)
@@ -91,7 +95,7 @@ def test_delay(make) -> None:  # type: ignore[no-untyped-def]
     assert set(h.rejected()) <= {"counter_skipped", "counter_repeated"}
 
 
-def test_delay_keeps_order_when_all_frames_are_delayed(make) -> None:  # type: ignore[no-untyped-def]
+def test_delay_keeps_order_when_all_frames_are_delayed(make: Make) -> None:
     h = make(FaultSpec("delay", STATUS, delay_s=0.012))
     h.run(0.3)
     assert h.ctrl.stats.rejected_total == 0
@@ -99,21 +103,21 @@ def test_delay_keeps_order_when_all_frames_are_delayed(make) -> None:  # type: i
     assert first == pytest.approx(0.001 + 0.012, abs=1.5e-3)
 
 
-def test_duplicate(make) -> None:  # type: ignore[no-untyped-def]
+def test_duplicate(make: Make) -> None:
     h = make(FaultSpec("duplicate", STATUS, start_s=0.1, end_s=0.15))
     h.run(0.3)
     assert h.rejected() == Counter({"counter_repeated": 10})
     assert len(h.times(STATUS)) == IN_300_MS
 
 
-def test_corrupt_payload(make) -> None:  # type: ignore[no-untyped-def]
+def test_corrupt_payload(make: Make) -> None:
     h = make(FaultSpec("corrupt", STATUS, start_s=0.1, end_s=0.12))
     h.run(0.3)
     assert h.rejected()["crc"] == 4
     assert h.ctrl.stats.by_message[(STATUS, "crc")] == 4
 
 
-def test_freeze_counter(make) -> None:  # type: ignore[no-untyped-def]
+def test_freeze_counter(make: Make) -> None:
     h = make(FaultSpec("freeze_counter", STATUS, start_s=0.1, end_s=0.13))
     h.run(0.3)
     rej = h.rejected()
@@ -122,13 +126,13 @@ def test_freeze_counter(make) -> None:  # type: ignore[no-untyped-def]
     assert rej["counter_skipped"] == 1  # the live counter is back after the window
 
 
-def test_bad_crc(make) -> None:  # type: ignore[no-untyped-def]
+def test_bad_crc(make: Make) -> None:
     h = make(FaultSpec("bad_crc", STATUS, start_s=0.1, end_s=0.12, every=2))
     h.run(0.3)
     assert h.rejected()["crc"] == 2
 
 
-def test_silence_a_node(make) -> None:  # type: ignore[no-untyped-def]
+def test_silence_a_node(make: Make) -> None:
     h = make(FaultSpec("silence", node="SafetyNode", start_s=0.05, end_s=0.25))
     h.run(0.3)
     t = h.times("Safety_Status")
@@ -137,13 +141,14 @@ def test_silence_a_node(make) -> None:  # type: ignore[no-untyped-def]
     assert len(h.times(STATUS)) == IN_300_MS  # the others go on
 
 
-def test_rx_drop_of_setpoints_faults_the_drive(make) -> None:  # type: ignore[no-untyped-def]
+def test_rx_drop_of_setpoints_faults_the_drive(make: Make) -> None:
     h = make(FaultSpec("drop", "LeftHandleX_Setpoint", direction="rx", start_s=0.2))
     h.run(0.2)
     drive = h.host.node("left.handle_x")
-    assert drive.state == DriveState.OPERATION_ENABLED  # type: ignore[attr-defined]
+    assert isinstance(drive, DriveNode)
+    assert drive.state == DriveState.OPERATION_ENABLED
     h.run(0.3)
-    assert drive.state == DriveState.FAULT  # type: ignore[attr-defined]
+    assert drive.state == DriveState.FAULT
     assert drive.fault_code == FaultCode.COMM_TIMEOUT
 
 

@@ -88,7 +88,7 @@ def test_a_node_that_raises_is_counted_and_the_others_go_on(
     def boom(*_: object) -> None:
         raise RuntimeError("simulated node bug")
 
-    node.update = boom  # type: ignore[method-assign]
+    node.update = boom  # type: ignore[method-assign,assignment]
     node.tx = boom  # type: ignore[method-assign,assignment]
     with caplog.at_level(logging.ERROR, logger="bench.nodes.host"):
         bench.run(0.05)
