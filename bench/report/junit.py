@@ -23,8 +23,8 @@ def _where(r: ScenarioResult, line: int | None) -> str:
 
 
 def failure_message(r: ScenarioResult, c: CheckResult) -> str:
-    """``check tracking failed at scenarios/x.yaml:31: tracking: 3.4 deg (limit 3 deg)``."""
-    return f"check {c.name} failed at {_where(r, c.line)}: {c.describe()}"
+    """``check tracking failed at scenarios/x.yaml:31: 3.4 deg (limit 3 deg)``."""
+    return f"check {c.name} failed at {_where(r, c.line)}: {c.summary()}"
 
 
 def junit_element(results: Sequence[ScenarioResult], name: str = "crawl-bench") -> ET.Element:

@@ -40,13 +40,19 @@ class CheckResult:
     message: str = ""
     line: int | None = None
 
-    def describe(self) -> str:
-        """``tracking: 3.41 deg > limit 3 deg`` (or the message when there is one)."""
+    def summary(self) -> str:
+        """``3.41 deg (limit 3 deg)``, with the message after it when there is one."""
+        parts = []
+        if self.value is not None:
+            lim = "" if self.limit is None else f" (limit {self.limit:.6g} {self.unit})"
+            parts.append(f"{self.value:.6g} {self.unit}".rstrip() + lim.replace("  ", " "))
         if self.message:
-            return f"{self.name}: {self.message}"
-        v = "n/a" if self.value is None else f"{self.value:.6g}"
-        lim = "" if self.limit is None else f" (limit {self.limit:.6g} {self.unit})"
-        return f"{self.name}: {v} {self.unit}{lim}".replace("  ", " ")
+            parts.append(self.message)
+        return "; ".join(parts) or ("passed" if self.passed else "failed")
+
+    def describe(self) -> str:
+        """``tracking: 3.41 deg (limit 3 deg)``."""
+        return f"{self.name}: {self.summary()}"
 
     def to_dict(self) -> dict[str, Any]:
         return {
