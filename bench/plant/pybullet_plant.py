@@ -1,0 +1,741 @@
+"""The PyBullet plant: the reference machine with the patient, stepped at a fixed rate.
+
+Two multibodies hold the machine and the patient: the bed with the setup axes, trunk, tail stage
+and knee pads, and the two handle mechanisms with the arms hanging from the grips (URDFs generated
+from the device description into a temporary directory; a constraint spanning fewer links makes a
+step cheaper). The arm loops are closed at the shoulders by point-to-point constraints.
+Bullet's joint motors are off: every moving joint receives one torque per step, the sum of its
+drive (bench.plant.drives), its friction, the belt, the end stops and the patient's joint
+damping. The end stops are stiff spring-dampers computed here, not Bullet joint limits (see
+bench.plant.urdf.render).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import tempfile
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import pybullet as pb
+
+from bench.device import load_device
+from bench.device.model import Device
+from bench.errors import PlantError
+from bench.plant import api
+from bench.plant.api import AxisReading, DriveFault, DriveStatus, ForceReading
+from bench.plant.drives import DriveBank, DriveParams, Stepper, StepperParams
+from bench.plant.layout import (
+    GRAVITY_M_S2,
+    SIDES,
+    Layout,
+    build_layout,
+    drive_ratio,
+    reflected_inertia,
+    servo_effort_limit,
+    servo_speed_limit,
+    split_layout,
+)
+from bench.plant.truth import ArmTruth, GroundTruth
+from bench.plant.urdf import render
+
+log = logging.getLogger(__name__)
+
+# axis name -> joint name
+AXIS_JOINTS = {
+    **{f"{s}.{a}": f"{s}_{a}" for s in SIDES for a in api.HANDLE_AXES},
+    "tail.bend": "tail_bend",
+    "setup.bed_lift": "bed_lift",
+    "setup.support_height": "support_height",
+    "setup.support_fore_aft": "support_fore_aft",
+}
+POSITION_AXES = api.SERVO_AXES + api.SETUP_AXES  # the axes of the DriveBank
+PASSIVE_JOINTS = tuple(f"{s}_{j}" for s in SIDES for j in ("wrist", "elbow"))
+KNEE_JOINTS = tuple(f"{s}_knee_pad" for s in SIDES)
+# the joint vector handed to Bullet, one block per multibody
+MACHINE_JOINTS = ("bed_lift", "support_fore_aft", "support_height", "tail_bend") + KNEE_JOINTS
+HANDLE_JOINTS = tuple(AXIS_JOINTS[a] for a in api.SERVO_AXES) + PASSIVE_JOINTS
+JOINT_ORDER = MACHINE_JOINTS + HANDLE_JOINTS
+BODIES = (("machine", ("bed_lift",)), ("handles", tuple(f"{s}_handle_x" for s in SIDES)))
+
+SERVO_BANDWIDTH_RAD_S = 2 * math.pi * 50.0  # velocity loop of the handle servos
+SETUP_BANDWIDTH_RAD_S = 2 * math.pi * 10.0  # linear setup actuators
+SETUP_LOOP_COUNTS_PER_M = 1e7  # the setup actuators' internal motor encoder
+SETUP_FRICTION_FRACTION = 0.02  # Coulomb friction of a setup actuator, of its force limit
+STOP_OMEGA_DT = 0.05  # end-stop natural frequency x dt (stiff, yet stable with explicit torques)
+BELT_OMEGA_DT = 0.1  # knee-pad belt stiffness, same measure
+SWITCH_BAND_M = 0.002  # a limit switch is made this close to the end of travel
+SWITCH_BAND_RAD = 0.005
+SOLVER_ITERATIONS = 20
+# patient's shoulder range (planar-chain angle q1); the shoulder is a ball joint, so its stop and
+# damping are applied as the equivalent torques on the grip, wrist and elbow joints
+_SHOULDER_MAP = (1.0, -1.0, -1.0)  # d(q1)/d(phi, wrist, elbow)
+
+
+class PybulletPlant:
+    """The simulated trainer behind the :class:`bench.plant.api.Plant` interface.
+
+    ``device`` is a loaded :class:`~bench.device.model.Device` (default: the reference machine and
+    patient). ``noise`` adds seeded Gaussian noise to the handle force sensors. Drives power up
+    disabled with their brakes holding; :meth:`enable` them. :meth:`ground_truth` is the
+    simulator's truth, for checks only.
+    """
+
+    def __init__(
+        self,
+        device: Device | None = None,
+        *,
+        dt_s: float = 1e-3,
+        gui: bool = False,
+        seed: int | None = None,
+        noise: bool = False,
+        solver_iterations: int = SOLVER_ITERATIONS,
+    ) -> None:
+        if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.01):
+            raise PlantError(f"dt_s {dt_s!r} outside (0, 0.01] s")
+        self.device = device if device is not None else load_device()
+        self.dt_s = float(dt_s)
+        self._gui = gui
+        self._seed = seed
+        self._noise = noise
+        self._iterations = int(solver_iterations)
+        self.layout: Layout = build_layout(self.device)
+        self._tmp = tempfile.TemporaryDirectory(prefix="bench-plant-")
+        self._urdf_paths: list[Path] = []
+        for name, first in BODIES:
+            path = Path(self._tmp.name) / f"{name}.urdf"
+            sub = split_layout(self.layout, first, f"{self.layout.name}-{name}")
+            path.write_text(render(sub, self.device.name, stops_in_bullet=False), encoding="utf-8")
+            self._urdf_paths.append(path)
+        self._client = -1
+        self._closed = False
+        self._client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        if self._client < 0:
+            raise PlantError("could not connect to the PyBullet physics server")
+        self._setup_static()
+        self._build()
+
+    # --- construction ---------------------------------------------------------------------
+    def _setup_static(self) -> None:
+        """Parameters that do not change on reset: drive banks, stops, couplings."""
+        dev, lay, dt = self.device, self.layout, self.dt_s
+        m = dev.machine
+        self._n = len(JOINT_ORDER)
+        self._jpos = {name: i for i, name in enumerate(JOINT_ORDER)}
+        joint_axis = {AXIS_JOINTS[a]: a for a in POSITION_AXES}
+        params: list[DriveParams] = []
+        for jname in JOINT_ORDER:
+            if jname not in joint_axis:
+                params.append(DriveParams.idle(jname))
+                continue
+            axis = joint_axis[jname]
+            joint = lay.joint(jname)
+            inertia = _driven_inertia(lay, joint.name)
+            if axis.startswith("setup."):
+                sa = getattr(m.setup_axes, axis.split(".", 1)[1])
+                params.append(
+                    DriveParams(
+                        axis,
+                        1.0,
+                        sa.max_force_N,
+                        sa.max_speed_m_s,
+                        SETUP_LOOP_COUNTS_PER_M,
+                        1.0 / sa.resolution_m,
+                        SETUP_FRICTION_FRACTION * sa.max_force_N,
+                        0.0,
+                        inertia,
+                        joint.lower,
+                        joint.upper,
+                        SETUP_BANDWIDTH_RAD_S,
+                        sa.max_force_N,
+                        False,
+                    )
+                )
+            else:
+                drv = getattr(m.drives, axis.split(".", 1)[1])
+                r = drive_ratio(drv)
+                params.append(
+                    DriveParams(
+                        axis,
+                        r,
+                        servo_effort_limit(drv),
+                        servo_speed_limit(drv),
+                        drv.encoder_counts_per_rev * r / (2 * math.pi),
+                        drv.encoder_counts_per_rev * r / (2 * math.pi),
+                        drv.coulomb_friction_Nm * r,
+                        drv.viscous_friction_Nms * r * r,
+                        inertia,
+                        joint.lower,
+                        joint.upper,
+                        SERVO_BANDWIDTH_RAD_S,
+                        drv.rated_torque_Nm * r,
+                        True,
+                    )
+                )
+        self._bank = DriveBank(params, dt)
+        tail = lay.joint("tail_bend")
+        st = m.stepper
+        self._stepper = Stepper(
+            StepperParams(
+                st.steps_per_rev,
+                st.microsteps,
+                st.max_step_rate_hz,
+                st.max_accel_hz_s,
+                st.pull_out_torque_Nm,
+                st.holding_torque_Nm,
+                m.tail.gear_ratio,
+                _driven_inertia(lay, "tail_bend", through_passive=True),
+                tail.lower,
+                tail.upper,
+            ),
+            dt,
+        )
+        # end stops on every joint (patient joints: the patient's limits)
+        lo = np.array([lay.joint(j).lower for j in JOINT_ORDER])
+        hi = np.array([lay.joint(j).upper for j in JOINT_ORDER])
+        inert = np.array([_driven_inertia(lay, j, through_passive=True) for j in JOINT_ORDER])
+        w = STOP_OMEGA_DT / dt
+        # Everything linear in the state goes into tau = c0 + A q + B qd: the drives' viscous
+        # friction, the knee-pad belts and the patient's shoulder damping.
+        n = self._n
+        a_mat, b_mat, c0 = np.zeros((n, n)), np.zeros((n, n)), np.zeros(n)
+        b_mat -= np.diag(self._bank.viscous)
+        # knee-pad belts: pad <- handle X of the coupled side; the belt force f on the pad is
+        # f = bk (home_pad + r (x_h - home_h) - x_pad) + bc (r v_h - v_pad), and -r f on the handle
+        kp = m.knee_pad
+        r = kp.belt_ratio
+        other = {"left": "right", "right": "left"}
+        pad_mass = _driven_inertia(lay, KNEE_JOINTS[0], through_passive=True)
+        wb = BELT_OMEGA_DT / dt
+        bk, bc = pad_mass * wb * wb, 2.0 * 0.7 * pad_mass * wb
+        self._belt: list[tuple[int, int]] = []
+        for s in SIDES:
+            h = self._jpos[f"{other[s] if kp.coupling == 'contralateral' else s}_handle_x"]
+            k = self._jpos[f"{s}_knee_pad"]
+            self._belt.append((k, h))
+            row_q, row_v = np.zeros(n), np.zeros(n)
+            row_q[h], row_q[k] = bk * r, -bk
+            row_v[h], row_v[k] = bc * r, -bc
+            f0 = bk * (kp.home_x_m - r * kp.handle_home_x_m)
+            a_mat[k] += row_q
+            b_mat[k] += row_v
+            c0[k] += f0
+            a_mat[h] -= r * row_q
+            b_mat[h] -= r * row_v
+            c0[h] -= r * f0
+        self._belt_rows = (bk, bc, r, kp.home_x_m, kp.handle_home_x_m)
+        # shoulders: q1 = phi - wrist - elbow (planar chain); damping -d q1' as joint torques
+        p = dev.patient
+        sh_map = np.zeros((2, n))
+        for i, s in enumerate(SIDES):
+            for jn, g in zip(("handle_phi", "wrist", "elbow"), _SHOULDER_MAP, strict=True):
+                sh_map[i, self._jpos[f"{s}_{jn}"]] = g
+        b_mat -= p.joint_damping_Nms_per_rad.shoulder * sh_map.T @ sh_map
+        # end stops on every joint and both shoulders: s = S q, stop torque S^T (k pen - c s')
+        self._stop_map = np.vstack([np.eye(n), sh_map])
+        sh = p.joint_limits_rad.shoulder
+        self._stop_lo = np.concatenate([lo, [sh.min, sh.min]])
+        self._stop_hi = np.concatenate([hi, [sh.max, sh.max]])
+        sh_inert = _driven_inertia(lay, f"{SIDES[0]}_elbow", through_passive=True)
+        inert = np.concatenate([inert, [sh_inert, sh_inert]])
+        self._stop_k = inert * w * w
+        self._stop_c = 2.0 * inert * w
+        self._a, self._b, self._c0 = a_mat, b_mat, c0
+        # constant efforts: the Z carriages carry their rotor's reflected mass as a URDF mass,
+        # whose weight is not real; cancel it
+        for s in SIDES:
+            c0[self._jpos[f"{s}_handle_z"]] += reflected_inertia(m.drives.handle_z) * GRAVITY_M_S2
+        self._phi = [self._jpos[f"{s}_handle_phi"] for s in SIDES]
+        self._wrist = [self._jpos[f"{s}_wrist"] for s in SIDES]
+        self._elbow = [self._jpos[f"{s}_elbow"] for s in SIDES]
+        self._tail = self._jpos["tail_bend"]
+        self._knee = [self._jpos[j] for j in KNEE_JOINTS]
+        self._rng = np.random.default_rng(self._seed)
+        sens = m.sensors
+        self._f_range, self._f_res, self._f_noise = (
+            sens.handle_force_range_N,
+            sens.handle_force_resolution_N,
+            sens.handle_force_noise_N,
+        )
+        self._t_range, self._t_res = sens.handle_torque_range_Nm, sens.handle_torque_resolution_Nm
+        self._grip_weight = m.handle.grip_mass_kg * GRAVITY_M_S2
+
+    def _build(self) -> None:
+        c = self._client
+        pb.resetSimulation(physicsClientId=c)
+        pb.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.dt_s,
+            numSolverIterations=self._iterations,
+            numSubSteps=0,
+            deterministicOverlappingPairs=1,
+            physicsClientId=c,
+        )
+        flags = pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MERGE_FIXED_LINKS
+        self._bodies: list[int] = []
+        self._links: dict[str, tuple[int, int]] = {}
+        joint_at: dict[str, tuple[int, int]] = {}
+        for path in self._urdf_paths:
+            body = pb.loadURDF(str(path), useFixedBase=True, flags=flags, physicsClientId=c)
+            if body < 0:
+                raise PlantError(f"{path}: PyBullet could not load the URDF")
+            self._bodies.append(body)
+            nj = pb.getNumJoints(body, physicsClientId=c)
+            for i in range(nj):
+                info = pb.getJointInfo(body, i, physicsClientId=c)
+                joint_at[info[1].decode()] = (body, i)
+                self._links[info[12].decode()] = (body, i)
+            pb.setJointMotorControlArray(
+                body, list(range(nj)), pb.VELOCITY_CONTROL, forces=[0.0] * nj, physicsClientId=c
+            )
+        missing = [j for j in JOINT_ORDER if j not in joint_at]
+        if missing:
+            raise PlantError(f"joints missing after loading the URDFs: {', '.join(missing)}")
+        self._blocks = []
+        start = 0
+        for body in self._bodies:
+            idx = [joint_at[j][1] for j in JOINT_ORDER if joint_at[j][0] == body]
+            self._blocks.append((body, idx, start, start + len(idx)))
+            start += len(idx)
+        for s in SIDES:
+            body, j = joint_at[f"{s}_handle_phi"]
+            pb.enableJointForceTorqueSensor(body, j, True, physicsClientId=c)
+        home = self._home_positions(joint_at)
+        for name, val in home.items():
+            body, j = joint_at[name]
+            pb.resetJointState(body, j, val, 0.0, physicsClientId=c)
+        self._constraints: dict[str, int] = {}
+        trunk = self._links["abdominal_support"]  # the trunk is merged into the support
+        trunk_off = self.layout.joint("trunk_rest").xyz
+        for s in SIDES:
+            ua = self._links[f"{s}_upper_arm"]
+            in_trunk = tuple(
+                a + b for a, b in zip(trunk_off, self.layout.shoulder_in_trunk[s], strict=True)
+            )
+            cid = pb.createConstraint(
+                trunk[0],
+                trunk[1],
+                ua[0],
+                ua[1],
+                pb.JOINT_POINT2POINT,
+                [0.0, 0.0, 0.0],
+                self._in_com(trunk, in_trunk),
+                self._in_com(ua, self.layout.shoulder_in_upper_arm[s]),
+                physicsClientId=c,
+            )
+            self._constraints[s] = cid
+        self._trunk_off = trunk_off
+        # state
+        self._time = 0.0
+        self._steps = 0
+        self._estop = False
+        self._disturb = np.zeros(self._n)
+        self._base = self._c0.copy()
+        self._tau = np.zeros(self._n)
+        self._read_state()
+        self._bank.reset_state(self._q.copy())
+        self._stepper.reset_state(float(self._q[self._tail]))
+        self._rng = np.random.default_rng(self._seed)
+
+    def _link_state(self, link: str) -> Any:
+        body, i = self._links[link]
+        return pb.getLinkState(body, i, computeForwardKinematics=True, physicsClientId=self._client)
+
+    def _in_com(self, link: tuple[int, int], point: tuple[float, ...]) -> list[float]:
+        """A point given in a link's URDF frame, expressed in its inertial (COM) frame."""
+        dyn = pb.getDynamicsInfo(link[0], link[1], physicsClientId=self._client)
+        inv_p, inv_o = pb.invertTransform(dyn[3], dyn[4])
+        pos, _ = pb.multiplyTransforms(inv_p, inv_o, point, (0.0, 0.0, 0.0, 1.0))
+        return list(pos)
+
+    def _home_positions(self, joint_at: dict[str, tuple[int, int]]) -> dict[str, float]:
+        """Setup axes at their defaults, each arm at the trajectory's centre pose.
+
+        The grip pose that puts the shoulder on the trunk is found with Bullet's own forward
+        kinematics (arm joints set, then the handle shifted), not with bench.kinematics.
+        """
+        c = self._client
+        m = self.device.machine
+        q = self.device.trajectory.offsets_rad
+        home: dict[str, float] = {
+            "bed_lift": m.bed.lift_default_m,
+            "support_height": m.abdominal_support.height_default_m,
+            "support_fore_aft": m.abdominal_support.fore_aft_default_m,
+            "tail_bend": 0.0,
+        }
+        hx, hz = m.handle.travel_x_m.centre, m.handle.travel_z_m.centre
+        for s in SIDES:
+            home[f"{s}_handle_phi"] = q[0] + q[1] + q[2]
+            home[f"{s}_wrist"] = q[2]
+            home[f"{s}_elbow"] = q[1]
+            home[f"{s}_handle_x"] = hx
+            home[f"{s}_handle_z"] = hz
+        for name, val in home.items():
+            pb.resetJointState(*joint_at[name], val, 0.0, physicsClientId=c)
+        trunk = self._link_state("abdominal_support")
+        off = self.layout.joint("trunk_rest").xyz
+        for s in SIDES:
+            ua = self._link_state(f"{s}_upper_arm")
+            sh = pb.multiplyTransforms(
+                ua[4], ua[5], self.layout.shoulder_in_upper_arm[s], (0, 0, 0, 1)
+            )[0]
+            pt = tuple(a + b for a, b in zip(off, self.layout.shoulder_in_trunk[s], strict=True))
+            target = pb.multiplyTransforms(trunk[4], trunk[5], pt, (0, 0, 0, 1))[0]
+            home[f"{s}_handle_x"] = hx + target[0] - sh[0]
+            home[f"{s}_handle_z"] = hz + target[2] - sh[2]
+            for ax in ("handle_x", "handle_z"):
+                j = self.layout.joint(f"{s}_{ax}")
+                if not j.lower <= home[j.name] <= j.upper:
+                    raise PlantError(
+                        f"{s}.{ax}: home position {home[j.name]:.4f} outside "
+                        f"[{j.lower:g}, {j.upper:g}] for patient {self.device.patient.name}"
+                    )
+        kp = m.knee_pad
+        src = "right" if kp.coupling == "contralateral" else "left"
+        for s in SIDES:
+            hxs = home[
+                f"{src if s == 'left' else ('left' if src == 'right' else 'right')}_handle_x"
+            ]
+            home[f"{s}_knee_pad"] = kp.home_x_m + kp.belt_ratio * (hxs - kp.handle_home_x_m)
+        return home
+
+    # --- the hot path -----------------------------------------------------------------------
+    def _read_state(self) -> None:
+        st: tuple[Any, ...] = ()
+        for body, idx, _, _ in self._blocks:
+            st += tuple(pb.getJointStates(body, idx, physicsClientId=self._client))
+        self._states = st
+        self._q = np.array([x[0] for x in st])
+        self._qd = np.array([x[1] for x in st])
+
+    def step(self, n: int = 1) -> None:
+        """Advance the simulation by ``n`` fixed steps."""
+        self._check_open()
+        bank, stepper, tail = self._bank, self._stepper, self._tail
+        c = self._client
+        torque_mode = pb.TORQUE_CONTROL
+        a_mat, b_mat, base = self._a, self._b, self._base
+        smap, lo, hi = self._stop_map, self._stop_lo, self._stop_hi
+        k, cs = self._stop_k, self._stop_c
+        set_torques, step_sim, get_states = (
+            pb.setJointMotorControlArray,
+            pb.stepSimulation,
+            pb.getJointStates,
+        )
+        update, step_ctrl = bank.update, stepper.control
+        (b0, idx0, _, n0), (b1, idx1, _, _) = self._blocks
+        q, qd, st, tau = self._q, self._qd, self._states, self._tau
+        for _ in range(n):
+            tau = update(q, qd)
+            tau += a_mat.dot(q)
+            tau += b_mat.dot(qd)
+            tau += base
+            tau[tail] += step_ctrl(float(q[tail]), float(qd[tail]))
+            s = smap.dot(q)
+            pen = np.maximum(s, lo)
+            np.minimum(pen, hi, out=pen)
+            pen -= s
+            if pen.dot(pen) > 0.0:
+                tau += smap.T.dot(k * pen - cs * smap.dot(qd) * (pen != 0.0))
+            f = tau.tolist()
+            set_torques(b0, idx0, torque_mode, forces=f[:n0], physicsClientId=c)
+            set_torques(b1, idx1, torque_mode, forces=f[n0:], physicsClientId=c)
+            step_sim(physicsClientId=c)
+            st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
+            q = np.array([x[0] for x in st])
+            qd = np.array([x[1] for x in st])
+        self._q, self._qd, self._states, self._tau = q, qd, st, tau
+        self._steps += n
+        self._time = self._steps * self.dt_s
+
+    # --- the Plant interface ----------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return self._time
+
+    def _axis(self, axis: str) -> str:
+        if axis not in AXIS_JOINTS:
+            raise PlantError(f"unknown axis '{axis}' (axes: {', '.join(api.ALL_AXES)})")
+        return AXIS_JOINTS[axis]
+
+    def command(self, axis: str, position: float, velocity: float = 0.0) -> None:
+        self._axis(axis)
+        try:
+            pos, vel = float(position), float(velocity)
+        except (TypeError, ValueError):
+            pos, vel = math.nan, math.nan
+        if axis == "tail.bend":
+            self._stepper.command(pos, vel)
+        else:
+            self._bank.command(self._jpos[AXIS_JOINTS[axis]], pos, vel)
+
+    def enable(self, axis: str, on: bool = True) -> None:
+        joint = self._axis(axis)
+        if axis == "tail.bend":
+            self._stepper.enable(on)
+        else:
+            self._bank.enable(self._jpos[joint], on, float(self._q[self._jpos[joint]]))
+
+    def enable_all(self, on: bool = True) -> None:
+        """Enable (or disable) every drive; a convenience for tests and scripts."""
+        for axis in api.ALL_AXES:
+            self.enable(axis, on)
+
+    def reset_fault(self, axis: str) -> None:
+        self._axis(axis)
+        if axis == "tail.bend":
+            self._stepper.reset_fault()
+        else:
+            self._bank.reset_fault(self._jpos[AXIS_JOINTS[axis]])
+
+    def read(self, axis: str) -> AxisReading:
+        joint = self._axis(axis)
+        i = self._jpos[joint]
+        q = float(self._q[i])
+        switch = self._switch(axis, q)
+        if axis == "tail.bend":
+            s = self._stepper
+            status = s.status() | (DriveStatus.LIMIT_SWITCH if switch else DriveStatus.OK)
+            return AxisReading(
+                position=s.count * s.load_rad_per_ustep,
+                velocity=s.rate * s.load_rad_per_ustep,
+                effort=s.torque,
+                counts=s.count,
+                status=status,
+                fault_code=DriveFault(s.fault),
+            )
+        b = self._bank
+        k = i
+        counts = b.read_counts(k, q)
+        status = b.status(k) | (DriveStatus.LIMIT_SWITCH if switch else DriveStatus.OK)
+        return AxisReading(
+            position=counts / float(b.read_cpu[k]),
+            velocity=float(b.vel_meas[k]),
+            effort=b.reported_effort(k),
+            counts=counts,
+            status=status,
+            fault_code=DriveFault(int(b.fault[k])),
+        )
+
+    def force(self, side: str) -> ForceReading:
+        if side not in SIDES:
+            raise PlantError(f"unknown side '{side}' (sides: {', '.join(SIDES)})")
+        i = SIDES.index(side)
+        fx, fz = self._grip_reaction(i)
+        # the patient's pull = minus the mechanism's force on grip + hand, tared for the grip
+        px, pz = -fx, -fz + self._grip_weight
+        k = self._jpos[f"{side}_handle_phi"]
+        torque = -float(self._bank.effort[k])
+        if self._noise:
+            px += float(self._rng.normal(0.0, self._f_noise))
+            pz += float(self._rng.normal(0.0, self._f_noise))
+        return ForceReading(
+            fx_N=_quantise(px, self._f_res, self._f_range),
+            fz_N=_quantise(pz, self._f_res, self._f_range),
+            torque_Nm=_quantise(torque, self._t_res, self._t_range),
+        )
+
+    def _grip_reaction(self, i: int) -> tuple[float, float]:
+        """Force of the Z carriage on the grip (+hand) in M, from the grip joint's reaction."""
+        j = self._phi[i]
+        r = self._states[j][2]
+        ph = float(self._q[j])
+        cph, sph = math.cos(ph), math.sin(ph)
+        # the reaction is in the grip frame, turned by phi about +Y
+        return cph * r[0] + sph * r[2], -sph * r[0] + cph * r[2]
+
+    def _switch(self, axis: str, q: float) -> bool:
+        j = self.layout.joint(AXIS_JOINTS[axis])
+        band = SWITCH_BAND_RAD if j.type == "revolute" else SWITCH_BAND_M
+        return q <= j.lower + band or q >= j.upper - band
+
+    def limit_switches(self) -> dict[str, bool]:
+        out: dict[str, bool] = {}
+        for axis in api.ALL_AXES:
+            j = self.layout.joint(AXIS_JOINTS[axis])
+            q = float(self._q[self._jpos[j.name]])
+            band = SWITCH_BAND_RAD if j.type == "revolute" else SWITCH_BAND_M
+            out[f"{axis}.min"] = q <= j.lower + band
+            out[f"{axis}.max"] = q >= j.upper - band
+        return out
+
+    def set_estop(self, pressed: bool) -> None:
+        pressed = bool(pressed)
+        if pressed == self._estop:
+            return
+        self._estop = pressed
+        log.info("e-stop %s", "pressed" if pressed else "released")
+        self._bank.set_power(not pressed, self._q.copy())
+        self._stepper.set_power(not pressed)
+
+    @property
+    def estop_pressed(self) -> bool:
+        return self._estop
+
+    def reset(self) -> None:
+        """Back to the power-up state: same model, home pose, drives disabled, time zero."""
+        self._check_open()
+        self._build()
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        if self._client >= 0:
+            with contextlib.suppress(pb.error):  # already gone
+                pb.disconnect(physicsClientId=self._client)
+        self._tmp.cleanup()
+
+    def __enter__(self) -> PybulletPlant:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise PlantError("the plant is closed")
+
+    # --- simulation-only access -------------------------------------------------------------
+    def set_disturbance(self, joint_or_axis: str, effort: float) -> None:
+        """Simulation only: a constant external effort (N or N m) on a joint, e.g. a load on the
+        tail stage; 0 removes it. Non-finite values are ignored."""
+        joint = AXIS_JOINTS.get(joint_or_axis, joint_or_axis)
+        if joint not in self._jpos:
+            raise PlantError(
+                f"unknown joint or axis '{joint_or_axis}' (joints: {', '.join(JOINT_ORDER)})"
+            )
+        e = float(effort)
+        self._disturb[self._jpos[joint]] = e if math.isfinite(e) else 0.0
+        self._base = self._c0 + self._disturb
+
+    def ground_truth(self) -> GroundTruth:
+        """The simulator's truth (not a sensor reading): for checks and reports only."""
+        self._check_open()
+        c = self._client
+        sup = self._link_state("abdominal_support")
+        origin, trunk_o = pb.multiplyTransforms(sup[4], sup[5], self._trunk_off, (0, 0, 0, 1))
+        inv_p, inv_o = pb.invertTransform(origin, trunk_o)
+        arms: dict[str, ArmTruth] = {}
+        for i, s in enumerate(SIDES):
+            names = (f"{s}_upper_arm", f"{s}_forearm", f"{s}_grip")
+            states = [self._link_state(n) for n in names]
+            angles: list[float] = []
+            oop = 0.0
+            for k, ls in enumerate(states):
+                _, o = pb.multiplyTransforms(inv_p, inv_o, ls[4], ls[5])
+                m = pb.getMatrixFromQuaternion(o)
+                dx, dy, dz = m[0], m[3], m[6]  # the link's x axis in P-aligned trunk axes
+                angles.append(math.atan2(-dz, dx))
+                if k == 0:
+                    oop = math.asin(max(-1.0, min(1.0, dy)))
+            a_ua, a_fa, a_gr = angles
+            q1 = _wrap(a_ua, -0.5 * math.pi)
+            q2 = _wrap(a_fa - a_ua, -math.pi)
+            q3 = _wrap(a_gr - a_fa, -math.pi)
+            phi = _wrap(a_gr, -math.pi / 6.0)
+            gpos, _ = pb.multiplyTransforms(inv_p, inv_o, states[2][4], states[2][5])
+            ua = states[0]
+            sh_ua = pb.multiplyTransforms(
+                ua[4], ua[5], self.layout.shoulder_in_upper_arm[s], (0, 0, 0, 1)
+            )[0]
+            pt = tuple(
+                a + b
+                for a, b in zip(self._trunk_off, self.layout.shoulder_in_trunk[s], strict=True)
+            )
+            sh_tr = pb.multiplyTransforms(sup[4], sup[5], pt, (0, 0, 0, 1))[0]
+            gap = math.dist(sh_ua, sh_tr)
+            cf = pb.getConstraintState(self._constraints[s], physicsClientId=c)
+            arms[s] = ArmTruth(
+                q_rad=(q1, q2, q3),
+                shoulder_out_of_plane_rad=oop,
+                shoulder_gap_m=gap,
+                handle_pose=(gpos[0], -gpos[2], phi),
+                shoulder_force_N=(float(cf[0]), float(cf[1]), float(cf[2])),
+                grip_reaction_N=self._grip_reaction(i),
+            )
+        stp = self._stepper
+        rotor = float(self._q[self._tail]) * stp.p.gear_ratio
+        cmd = stp.commanded_rotor()
+        full_step = 2.0 * math.pi / stp.p.steps_per_rev
+        return GroundTruth(
+            time_s=self._time,
+            arms=arms,
+            joint_positions={j: float(self._q[i]) for i, j in enumerate(JOINT_ORDER)},
+            joint_velocities={j: float(self._qd[i]) for i, j in enumerate(JOINT_ORDER)},
+            chain_origin_m=(origin[0], origin[1], origin[2]),
+            tail_bend_rad=float(self._q[self._tail]),
+            stepper_rotor_rad=rotor - stp.zero_rotor,
+            stepper_commanded_rad=cmd - stp.zero_rotor,
+            stepper_slip_steps=(cmd - rotor) / full_step,
+            support_force_N=float(self._bank.effort[self._jpos["support_height"]]),
+            knee_belt_force_N={s_: self._belt_force(i) for i, s_ in enumerate(SIDES)},
+        )
+
+    def _belt_force(self, i: int) -> float:
+        bk, bc, r, home_pad, home_h = self._belt_rows
+        k, h = self._belt[i]
+        q, qd = self._q, self._qd
+        return float(bk * (home_pad + r * (q[h] - home_h) - q[k]) + bc * (r * qd[h] - qd[k]))
+
+    @property
+    def steps(self) -> int:
+        """Physics steps since the last reset."""
+        return self._steps
+
+    def __repr__(self) -> str:
+        d = self.device
+        return f"PybulletPlant({d.name!r}, patient={d.patient.name!r}, dt_s={self.dt_s})"
+
+
+def _wrap(angle: float, lower: float) -> float:
+    """``angle`` moved by whole turns into [lower, lower + 2 pi)."""
+    return (angle - lower) % (2.0 * math.pi) + lower
+
+
+def _quantise(value: float, resolution: float, limit: float) -> float:
+    v = min(max(value, -limit), limit)
+    return round(v / resolution) * resolution
+
+
+def _driven_inertia(layout: Layout, joint_name: str, through_passive: bool = False) -> float:
+    """Mass (prismatic) or inertia about the axis (revolute) of the links a joint moves, in the
+    zero configuration; by default not through the patient's passive joints (what a drive moves
+    rigidly)."""
+    joint = layout.joint(joint_name)
+    children: dict[str, list[Any]] = {}
+    for j in layout.joints:
+        children.setdefault(j.parent, []).append(j)
+    # link origins in the zero configuration (all joint rpy are zero)
+    origin: dict[str, np.ndarray] = {layout.links[0].name: np.zeros(3)}
+    for j in layout.joints:
+        origin[j.child] = origin[j.parent] + np.array(j.xyz)
+    axis = np.array(joint.axis)
+    pivot = origin[joint.child]
+    total = 0.0
+    todo = [joint.child]
+    while todo:
+        name = todo.pop()
+        lk = layout.link(name)
+        if lk.inertial is not None:
+            it = lk.inertial
+            if joint.type == "prismatic":
+                total += it.mass
+            else:
+                r = origin[name] + np.array(it.com) - pivot
+                d2 = float(r @ r - (r @ axis) ** 2)
+                i_axis = float(axis @ np.diag([it.ixx, it.iyy, it.izz]) @ axis)
+                total += i_axis + it.mass * d2
+        for j in children.get(name, []):
+            if through_passive or j.effort > 0.0 or j.type == "fixed":
+                todo.append(j.child)
+    return total
