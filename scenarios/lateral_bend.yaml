@@ -12,6 +12,7 @@ steps:
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: lateral_bend, bend_deg: 10, hold_s: 5, repetitions: 1}
   - wait: {until: running, timeout_s: 1}
+  - expect: {axis: tail.bend, position_deg: 10, tol_deg: 0.5, within_ms: 10000}
   - wait: {until: ready, timeout_s: 40}
 checks:
   - bend_angle: {target_deg: 10, tol_deg: 0.5}

@@ -11,6 +11,7 @@ steps:
   - setup: {support_height_m: 0.22}
   - hmi: {command: setup}
   - wait: {until: ready, timeout_s: 30}
+  - expect: {axis: setup.support_height, position_mm: 220, tol_mm: 1}
   - hmi:
       command: start
       mode: passive_alternating

@@ -96,6 +96,21 @@ class ScenarioResult:
     description: str = ""
     params: Mapping[str, Any] = field(default_factory=dict)
 
+    @classmethod
+    def of(cls, scenario: Any, **fields: Any) -> ScenarioResult:
+        """A result for a :class:`bench.scenario.Scenario`: id, file, line, description,
+        parameter values and seed taken from it; ``fields`` give the rest."""
+        base: dict[str, Any] = {
+            "name": scenario.full_id,
+            "path": str(scenario.path),
+            "line": scenario.line,
+            "description": scenario.description,
+            "params": dict(scenario.values),
+            "seed": scenario.seed,
+        }
+        base.update(fields)
+        return cls(**base)
+
     @property
     def passed(self) -> bool:
         return self.ended is Ending.COMPLETED and all(c.passed for c in self.checks)

@@ -21,6 +21,7 @@ from bench.scenario.loader import (
     validate_paths,
 )
 from bench.scenario.model import (
+    AxisTarget,
     BusFault,
     BusFaultStep,
     Check,
@@ -41,6 +42,7 @@ from bench.scenario.model import (
 from bench.scenario.params import Variant, combination_id, expand
 
 __all__ = [
+    "AxisTarget",
     "BusFault",
     "BusFaultStep",
     "Check",

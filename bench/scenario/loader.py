@@ -38,6 +38,7 @@ from bench.scenario.errors import (
 from bench.scenario.model import (
     DEFAULT_BUS,
     DEFAULT_TIMEOUT_S,
+    AxisTarget,
     BusFault,
     BusFaultStep,
     Check,
@@ -114,7 +115,13 @@ def find_scenarios(paths: Iterable[str | Path]) -> tuple[list[Path], list[Scenar
     for raw in paths:
         p = Path(raw)
         if p.is_dir():
-            found = sorted(f for f in p.rglob("*") if f.suffix in SUFFIXES and f.is_file())
+            found = sorted(
+                f
+                for f in p.rglob("*")
+                if f.suffix in SUFFIXES
+                and f.is_file()
+                and not any(part.startswith(".") for part in f.relative_to(p).parts)
+            )
             if not found:
                 errors.append(ScenarioError("no scenario files (*.yaml) in this directory", str(p)))
             files.extend(found)
@@ -326,6 +333,7 @@ class _Builder:
                 fault=_enum(FaultCode, b.get("fault")),
                 mode=_enum(Mode, b.get("mode")),
                 reject=_enum(Reject, b.get("reject")),
+                position=self._axis_target(body, kp, device),
                 within_s=float(b.get("within_s", 0.0)),
             )
         raise self.err(f"unknown step kind '{kind}'", *kp)  # the schema rejects it first
@@ -414,6 +422,38 @@ class _Builder:
             out[joint] = r
         return RangeOfMotion(**out)
 
+    def _axis_target(self, body: dict[str, Any], kp: KeyPath, device: Device) -> AxisTarget | None:
+        keys = ("axis", "position_mm", "tol_mm", "position_deg", "tol_deg")
+        given = [k for k in keys if k in body]
+        if not given:
+            return None
+        if "axis" not in body:
+            raise self.err(f"'{given[0]}' needs the axis it is about", *kp, given[0])
+        axis = str(body["axis"])
+        if axis not in ALL_AXES:
+            raise self.err(f"unknown axis '{axis}'", *kp, "axis")
+        rotary = axis in ROTARY_AXES
+        unit, other = ("deg", "mm") if rotary else ("mm", "deg")
+        for k in (f"position_{other}", f"tol_{other}"):
+            if k in body:
+                kind = "rotary" if rotary else "linear"
+                raise self.err(f"{axis} is a {kind} axis: give position_{unit}, tol_{unit}", *kp, k)
+        for k in (f"position_{unit}", f"tol_{unit}"):
+            if k not in body:
+                raise self.err(f"an axis expectation needs position_{unit} and tol_{unit}", *kp)
+        scale = math.pi / 180.0 if rotary else 1e-3
+        position = float(body[f"position_{unit}"]) * scale
+        r = axis_range(device, axis)
+        if not r.contains(position, 1e-12):
+            lo, hi = r.min / scale, r.max / scale
+            raise self.err(
+                f"{body[f'position_{unit}']} {unit} outside the {axis} range [{lo:g}, {hi:g}] "
+                f"{unit}",
+                *kp,
+                f"position_{unit}",
+            )
+        return AxisTarget(axis, position, float(body[f"tol_{unit}"]) * scale)
+
     def _wait(self, i: int, line: int | None, body: dict[str, Any], kp: KeyPath) -> WaitStep:
         if ("for_s" in body) == ("until" in body):
             raise self.err("give either for_s or until (with an optional timeout_s)", *kp)
@@ -471,7 +511,7 @@ class _Builder:
     def _node(self, raw: str, kp: KeyPath) -> str:
         names = dbc_names()
         if names is None:
-            return raw
+            return "HMI" if raw.lower() == "hmi" else raw
         nodes = {n.lower(): n for n in names[0]}
         if raw.lower() in nodes:
             return nodes[raw.lower()]
@@ -611,6 +651,25 @@ class _Builder:
             )
 
 
+ROTARY_AXES = ("left.handle_phi", "right.handle_phi", "tail.bend")
+
+
+def axis_range(device: Device, axis: str) -> Range:
+    """The travel of a plant axis from the device description (SI)."""
+    m = device.machine
+    _, _, name = axis.partition(".")
+    ranges: dict[str, Range] = {
+        "handle_x": m.handle.travel_x_m,
+        "handle_z": m.handle.travel_z_m,
+        "handle_phi": m.handle.phi_rad,
+        "bend": m.tail.bend_rad,
+        "bed_lift": m.bed.lift_m,
+        "support_height": m.abdominal_support.height_m,
+        "support_fore_aft": m.abdominal_support.fore_aft_m,
+    }
+    return ranges[name]
+
+
 def _enum(cls: Any, value: Any) -> Any:
     return None if value is None else cls[str(value).upper()]
 
@@ -670,6 +729,7 @@ def dbc_names() -> tuple[frozenset[str], frozenset[str]] | None:
 
 __all__ = [
     "Validation",
+    "axis_range",
     "bus_spec_problem",
     "dbc_names",
     "find_scenarios",

@@ -84,7 +84,8 @@ class Until:
 
 @dataclass(frozen=True)
 class WaitStep(Step):
-    """Wait ``for_s`` of bench time, or ``until`` a condition holds (at most ``timeout_s``)."""
+    """Wait ``for_s`` of bench time, or ``until`` a condition holds (at most ``timeout_s``;
+    None: the scenario's ``timeout_s``)."""
 
     kind: ClassVar[str] = "wait"
     for_s: float | None = None
@@ -177,14 +178,25 @@ class DriveFaultStep(InjectStep):
 
 
 @dataclass(frozen=True)
+class AxisTarget:
+    """An axis position to expect, SI at the load (m for linear axes, rad for rotary ones)."""
+
+    axis: str
+    position: float
+    tol: float
+
+
+@dataclass(frozen=True)
 class ExpectStep(Step):
-    """The controller's state/fault/mode, or the last refusal, must match within ``within_s``."""
+    """What must hold within ``within_s``: the controller's state/fault/mode, the HMI's last
+    refusal, an axis position; every field given must match (None: not checked)."""
 
     kind: ClassVar[str] = "expect"
     state: State | None = None
     fault: FaultCode | None = None
     mode: Mode | None = None
     reject: Reject | None = None
+    position: AxisTarget | None = None
     within_s: float = 0.0
 
 

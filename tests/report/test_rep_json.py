@@ -170,3 +170,22 @@ def test_timeseries_shapes_are_checked() -> None:
     t = np.zeros(3)
     with pytest.raises(ValueError, match=r"left.joints_measured_rad has shape \(2, 3\)"):
         Timeseries(t, {"left": SideSeries(np.zeros((3, 3)), np.zeros((2, 3)))})
+
+
+def test_a_result_for_a_loaded_scenario_carries_its_id_file_and_lines(tmp_path: Path) -> None:
+    from bench.scenario import load_scenario
+
+    root = Path(__file__).resolve().parents[2]
+    scenario = load_scenario(root / "scenarios" / "patient_sweep.yaml")[5]
+    check = scenario.check("tracking")
+    result = ScenarioResult.of(
+        scenario,
+        checks=(CheckResult(check.name, 0.4, 1.0, "deg", True, line=check.line),),
+        sim_time_s=30.0,
+    )
+    assert result.name == "patient_sweep[patient=male_p95-speed=1.0]"
+    assert result.path.endswith("patient_sweep.yaml") and result.line == scenario.line
+    assert result.params == {"patient": "male_p95", "speed": 1.0}
+    assert result.checks[0].line == check.line and result.passed
+    data = json.loads(write_report_json(tmp_path / "r.json", [result]).read_text())
+    assert data["scenarios"][0]["params"] == {"patient": "male_p95", "speed": 1.0}

@@ -169,7 +169,7 @@ def test_bus_fault_becomes_a_fault_spec(tmp_path: Path) -> None:
 def test_objects_are_typed_frozen_si_and_line_marked() -> None:
     path = SCENARIOS / "passive_alternating.yaml"
     (s,) = load_scenario(path)
-    start = s.steps[3]
+    start = s.steps[4]
     assert isinstance(start, HmiStep)
     assert start.command is Command.START and start.mode is Mode.PASSIVE_ALTERNATING
     assert start.rom is not None and start.rom.shoulder is not None
@@ -177,10 +177,15 @@ def test_objects_are_typed_frozen_si_and_line_marked() -> None:
     assert start.rom.wrist is not None and start.rom.wrist.max == pytest.approx(math.radians(40))
     assert start.line == _line_of(path, "command: start") - 1
     assert s.steps[0].line == _line_of(path, "- setup:")
-    expect = s.steps[6]
+    expect = s.steps[7]
     assert isinstance(expect, ExpectStep) and expect.within_s == pytest.approx(0.1)
     assert expect.state is State.STOPPING
-    wait = s.steps[4]
+    height = s.steps[3]
+    assert isinstance(height, ExpectStep) and height.position is not None
+    assert height.position.axis == "setup.support_height"
+    assert height.position.position == pytest.approx(0.22)
+    assert height.position.tol == pytest.approx(0.001)
+    wait = s.steps[5]
     assert isinstance(wait, WaitStep) and wait.until is not None and wait.until.cycles == 1
     assert [c.name for c in s.checks][:2] == ["ik_consistency.left", "ik_consistency.right"]
     assert s.checks[0].line == _line_of(path, "side: left")
@@ -197,6 +202,15 @@ def test_objects_are_typed_frozen_si_and_line_marked() -> None:
         s.steps[0].line = 1  # type: ignore[misc]
     with pytest.raises(TypeError):
         s.checks[0].params["max_rad"] = 1.0  # type: ignore[index]
+
+
+def test_rotary_axis_positions_are_in_radians() -> None:
+    (s,) = load_scenario(SCENARIOS / "lateral_bend.yaml")
+    bend = next(st for st in s.steps if isinstance(st, ExpectStep) and st.position is not None)
+    assert bend.position is not None and bend.position.axis == "tail.bend"
+    assert bend.position.position == pytest.approx(math.radians(10))
+    assert bend.position.tol == pytest.approx(math.radians(0.5))
+    assert bend.within_s == pytest.approx(10.0)
 
 
 def test_inject_steps(tmp_path: Path) -> None:

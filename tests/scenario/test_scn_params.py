@@ -93,3 +93,34 @@ def test_bench_list_with_an_override(capsys: pytest.CaptureFixture[str]) -> None
     assert main(["list", "-p", "speed=0.5", str(path)]) == EXIT_OK
     ids = [line.split()[0] for line in capsys.readouterr().out.splitlines()[1:]]
     assert len(ids) == 4 and all(i.endswith("speed=0.5]") for i in ids)
+
+
+def test_a_semantic_error_in_a_substituted_value_points_at_its_definition(tmp_path: Path) -> None:
+    from bench.scenario import ScenarioSemanticError, load_scenario
+
+    p = tmp_path / "s.yaml"
+    p.write_text(
+        "name: s\ndescription: d\npatient: ${patient}\nparametrize:\n"
+        "  patient:\n    - male_p50\n    - male_p96\n"
+        "steps:\n  - expect: {state: idle}\n"
+    )
+    with pytest.raises(ScenarioSemanticError) as info:
+        load_scenario(p)
+    err = info.value
+    assert (err.line, err.key) == (7, "parametrize.patient[1]")
+    assert "unknown patient 'male_p96'" in str(err) and "(used at patient, line 3)" in str(err)
+
+
+def test_parametrising_over_modes(tmp_path: Path) -> None:
+    from bench.controller.states import Mode
+    from bench.scenario import HmiStep, load_scenario
+
+    p = tmp_path / "m.yaml"
+    p.write_text(
+        "name: m\ndescription: d\nparametrize:\n  mode: [passive_sync, passive_alternating]\n"
+        "steps:\n  - hmi: {command: start, mode: '${mode}'}\n  - expect: {mode: '${mode}'}\n"
+    )
+    scenarios = load_scenario(p)
+    assert [s.full_id for s in scenarios] == ["m[mode=passive_sync]", "m[mode=passive_alternating]"]
+    modes = [s.steps[0].mode for s in scenarios if isinstance(s.steps[0], HmiStep)]
+    assert modes == [Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING]
