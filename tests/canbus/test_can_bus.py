@@ -58,13 +58,56 @@ def test_socketcan_without_interface_says_how_to_get_one() -> None:
         open_bus("socketcan:vcan-nonexist")
 
 
-def test_vcan_up_reports_a_clear_error_or_succeeds(capsys: pytest.CaptureFixture[str]) -> None:
-    rc = vcan_main(["vcan0"])
-    out, err = capsys.readouterr()
-    if rc == 0:
-        assert "vcan0 is up" in out
-    else:
-        assert err.startswith("error: ") and "vcan0" in err or "vcan" in err
+@pytest.mark.parametrize(
+    ("stderr", "hint"),
+    [("Error: Unknown device type.", "this kernel has no vcan module"),
+     ("RTNETLINK answers: Operation not permitted", "needs root or CAP_NET_ADMIN")],
+)
+def test_vcan_up_explains_why_it_cannot(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], stderr: str, hint: str
+) -> None:
+    """No side effect on the host: the ip commands are simulated."""
+    import subprocess
+
+    from bench.canbus import vcan
+
+    calls: list[list[str]] = []
+
+    def fake_run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
+        calls.append(cmd)
+        rc = 1 if cmd[:3] == ["ip", "link", "add"] else 0
+        return subprocess.CompletedProcess(cmd, rc, "", stderr if rc else "")
+
+    monkeypatch.setattr(vcan, "_run", fake_run)
+    monkeypatch.setattr(vcan, "interface_exists", lambda name="vcan0": False)
+    monkeypatch.setattr(vcan.shutil, "which", lambda name: f"/usr/bin/{name}")
+    monkeypatch.setattr(vcan.sys, "platform", "linux")
+    assert vcan_main(["vcan7"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("error: cannot create vcan7") and hint in err
+    assert ["ip", "link", "add", "dev", "vcan7", "type", "vcan"] in calls
+
+
+def test_vcan_up_brings_the_interface_up(monkeypatch: pytest.MonkeyPatch,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    import subprocess
+
+    from bench.canbus import vcan
+
+    calls: list[list[str]] = []
+
+    def fake_run(cmd: list[str]) -> subprocess.CompletedProcess[str]:
+        calls.append(cmd)
+        return subprocess.CompletedProcess(cmd, 0, "", "")
+
+    monkeypatch.setattr(vcan, "_run", fake_run)
+    monkeypatch.setattr(vcan, "interface_exists", lambda name="vcan0": False)
+    monkeypatch.setattr(vcan.shutil, "which", lambda name: f"/usr/bin/{name}")
+    monkeypatch.setattr(vcan.sys, "platform", "linux")
+    assert vcan_main([]) == 0
+    assert "vcan0 is up" in capsys.readouterr().out
+    assert calls[-2:] == [["ip", "link", "add", "dev", "vcan0", "type", "vcan"],
+                          ["ip", "link", "set", "up", "vcan0"]]
 
 
 @pytest.mark.vcan

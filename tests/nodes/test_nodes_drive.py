@@ -118,6 +118,20 @@ def test_drive_faults_after_three_bad_setpoints_in_a_row(vspec: str, kind: str,
         b.close()
 
 
+def test_skipped_counters_in_a_row_fault_the_drive(vspec: str) -> None:
+    b = Bench(vspec)
+    try:
+        _enable(b)
+        b.ctrl.injector.add(  # type: ignore[union-attr]
+            FaultSpec("drop", "LeftHandleX_Setpoint", start_s=b.clock.now_s, every=2))
+        b.run(0.04)
+        d = _drive(b)
+        assert d.rejects["counter_skipped"] >= 3  # every frame that arrives follows a gap
+        assert d.state == S.FAULT and d.fault_code == FaultCode.COUNTER_ERRORS
+    finally:
+        b.close()
+
+
 def test_duplicates_are_rejected_but_never_three_in_a_row(vspec: str) -> None:
     b = Bench(vspec)
     try:
