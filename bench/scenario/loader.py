@@ -184,7 +184,10 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
 
     ``overrides`` replace ``params`` values or pin ``parametrize`` axes (command-line ``-p``).
     """
-    doc = load_yaml(path, ScenarioYamlError)
+    try:
+        doc = load_yaml(path, ScenarioYamlError)
+    except ScenarioYamlError as exc:
+        raise _yaml_hint(exc) from None
     if doc.data is None:
         raise ScenarioSchemaError("empty scenario file", doc.path, 1)
     validate(doc, {"$ref": "urn:crawl-bench:scenario#/$defs/parameters"}, ScenarioSchemaError)
@@ -200,6 +203,21 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
             raise _from_source(doc, variant, exc) from None
     log.debug("loaded %s: %d scenario(s)", doc.path, len(out))
     return out
+
+
+def _yaml_hint(exc: ScenarioYamlError) -> ScenarioYamlError:
+    """An unquoted ``${name}`` inside ``{ }`` or ``[ ]`` breaks the YAML: say so."""
+    if exc.path is None or exc.line is None:
+        return exc
+    try:
+        text = Path(exc.path).read_text(encoding="utf-8").splitlines()[exc.line - 1]
+    except (OSError, IndexError, UnicodeDecodeError):
+        return exc
+    unquoted = re.search(r"(?<![\"'])\$\{", text)
+    if unquoted and re.search(r"[{\[]", text[: unquoted.start()]):
+        hint = ' (inside { } or [ ], quote a parameter: "${name}")'
+        return ScenarioYamlError(exc.detail + hint, exc.path, exc.line, exc.key)
+    return exc
 
 
 def _from_source(doc: Document, variant: Variant, exc: ScenarioError) -> ScenarioError:
