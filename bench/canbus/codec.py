@@ -223,11 +223,13 @@ class Codec:
         return out
 
     # -- decode ---------------------------------------------------------------------------
-    def decode(self, frame_id: int, data: bytes | bytearray) -> Decoded:
+    def decode(self, frame: int | str, data: bytes | bytearray) -> Decoded:
         """Check DLC, CRC and ranges of a received payload and return its physical values.
 
-        The rolling counter is returned, not checked: that takes receiver state (E2EState).
+        ``frame`` is the frame id or the message name. The rolling counter is returned, not
+        checked: that takes receiver state (:class:`E2EState`).
         """
+        frame_id = self.spec(frame).frame_id if isinstance(frame, str) else frame
         spec = self._by_id.get(frame_id)
         if spec is None:
             raise UnknownFrameError(f"unknown frame id 0x{frame_id:03X}")

@@ -115,7 +115,7 @@ class CanPort:
         msg.timestamp = now
         try:
             self.bus.send(msg)
-        except can.CanError as exc:
+        except Exception as exc:  # CanError, or a backend's own (socket closed, RemoteError)
             self.stats.send_errors += 1
             log.warning("%s: send of 0x%03X failed: %s", self.name, msg.arbitration_id, exc)
             return

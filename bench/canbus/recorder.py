@@ -35,6 +35,7 @@ class Recorder:
             )
         self.channel = channel
         self.frames = 0
+        self.errors = 0  # writes that failed (disk full...): logged, never raised into a node loop
         self._dirty = False
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -62,9 +63,18 @@ class Recorder:
             channel=self.channel,
             check=False,
         )
-        w.on_message_received(copy)
+        try:
+            w.on_message_received(copy)
+        except (OSError, ValueError) as exc:
+            self._error(exc)
+            return
         self.frames += 1
         self._dirty = True
+
+    def _error(self, exc: Exception) -> None:
+        self.errors += 1
+        if self.errors <= 3:
+            log.error("%s: cannot write the log: %s", self.path, exc)
 
     def flush(self) -> None:
         """Push everything recorded so far to the operating system."""
@@ -72,12 +82,15 @@ class Recorder:
         if w is None or not self._dirty:
             return
         # BLFWriter keeps a container in memory until it is full; python-can has no public flush.
-        flush_container = getattr(w, "_flush", None)
-        if callable(flush_container):
-            flush_container()
-        f = getattr(w, "file", None)
-        if f is not None and not f.closed:
-            f.flush()
+        try:
+            flush_container = getattr(w, "_flush", None)
+            if callable(flush_container):
+                flush_container()
+            f = getattr(w, "file", None)
+            if f is not None and not f.closed:
+                f.flush()
+        except (OSError, ValueError) as exc:
+            self._error(exc)
         self._dirty = False
 
     def close(self) -> None:

@@ -65,6 +65,7 @@ def test_round_trip_with_random_in_range_values(name: str) -> None:
         assert len(data) == spec.dlc
         dec = CODEC.decode(spec.frame_id, data)
         assert dec.name == name
+        assert CODEC.decode(name, data) == dec  # by name too
         if spec.counter:
             assert dec.counter == counter
         for k, v in values.items():
