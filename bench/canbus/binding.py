@@ -149,11 +149,16 @@ def default_binding_path() -> Path:
 
 def load_binding(path: str | Path | None = None) -> Binding:
     """Load and check a binding file (default: the shipped one for ``assets/trainer.dbc``)."""
-    return _load(str(path) if path is not None else str(default_binding_path()))
+    p = str(path) if path is not None else str(default_binding_path())
+    try:
+        stamp = Path(p).stat().st_mtime_ns
+    except OSError:
+        stamp = 0  # load_yaml reports the missing file
+    return _load(p, stamp)
 
 
 @cache
-def _load(path: str) -> Binding:
+def _load(path: str, _mtime_ns: int) -> Binding:
     doc = load_yaml(path)
     validate(doc, load_schema("binding.schema.json"))
     data = doc.data
