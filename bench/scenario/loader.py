@@ -656,6 +656,16 @@ class _Builder:
                         "reaction",
                         "event",
                     )
+        for s in steps:
+            if isinstance(s, WaitStep) and s.timeout_s is not None and s.timeout_s > timeout_s:
+                raise self.err(
+                    f"timeout_s {s.timeout_s:g} is longer than the scenario's timeout_s "
+                    f"{timeout_s:g}",
+                    "steps",
+                    s.index,
+                    "wait",
+                    "timeout_s",
+                )
         blocking = 0.0
         for s in steps:
             if isinstance(s, WaitStep) and s.for_s is not None:

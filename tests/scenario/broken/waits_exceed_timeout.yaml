@@ -5,7 +5,7 @@ description: waits longer than the timeout
 timeout_s: 10  # <- here
 steps:
   - hmi: {command: setup}
-  - wait: {until: ready, timeout_s: 30}
+  - wait: {until: ready, timeout_s: 8}
   - hmi: {command: start, mode: passive_sync, speed: 1.0}
   - wait: {for_s: 5}
   - wait: {for_s: 20}
