@@ -189,3 +189,22 @@ def test_a_result_for_a_loaded_scenario_carries_its_id_file_and_lines(tmp_path: 
     assert result.checks[0].line == check.line and result.passed
     data = json.loads(write_report_json(tmp_path / "r.json", [result]).read_text())
     assert data["scenarios"][0]["params"] == {"patient": "male_p95", "speed": 1.0}
+
+
+def test_a_crash_while_writing_keeps_the_previous_complete_report(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import bench.report.files as files
+
+    writer = ReportWriter(tmp_path, plots=False)
+    writer.add(_results()[0])
+    before = (tmp_path / "report.json").read_text()
+
+    def crash(src: str, dst: str) -> None:
+        raise OSError("disk full")
+
+    monkeypatch.setattr(files.os, "replace", crash)
+    with pytest.raises(OSError, match="disk full"):
+        writer.add(_results()[1])
+    assert (tmp_path / "report.json").read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["junit.xml", "report.json"]
