@@ -90,6 +90,13 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return exit_code(report.results)
 
 
+#: subcommands whose options are parsed by ``module.main(argv)`` (including their --help)
+PASSTHROUGH = {
+    "can-budget": ("bench.canbus.budget", "print the bus-load budget message by message"),
+    "vcan-up": ("bench.canbus.vcan", "bring up a SocketCAN vcan interface (needs root)"),
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bench", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -99,6 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("target", choices=_perf_targets())
     p.add_argument("rest", nargs=argparse.REMAINDER, help="options of the benchmark")
     p.set_defaults(func=_cmd_perf)
+
+    for name, (_, text) in PASSTHROUGH.items():
+        sub.add_parser(name, help=text, add_help=False)  # parsed by the module, see main()
 
     p = sub.add_parser("device", help="load and summarise a device description")
     p.add_argument("--device", default=None, help="device YAML (default: the reference machine)")
@@ -125,11 +135,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in PASSTHROUGH:
+        rc: int = importlib.import_module(PASSTHROUGH[argv[0]][0]).main(argv[1:])
+        return rc
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING)
     try:
-        rc: int = args.func(args)
+        rc = args.func(args)
         return rc
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)

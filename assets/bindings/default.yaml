@@ -156,6 +156,14 @@ roles:
   hmi.session.speed_percent: Hmi_SessionCommand.SpeedPercent
   hmi.session.repetitions: Hmi_SessionCommand.Repetitions
   hmi.session.bend_angle: Hmi_SessionCommand.BendAngle
+  hmi.session.hold_time: Hmi_SessionCommand.HoldTime
+  hmi.patient.abdomen_to_shoulder: Hmi_PatientSetup.AbdomenToShoulder
+  hmi.patient.upper_arm: Hmi_PatientSetup.UpperArm
+  hmi.patient.forearm: Hmi_PatientSetup.Forearm
+  hmi.patient.wrist_to_grip: Hmi_PatientSetup.WristToGrip
+  hmi.setup.bed_lift: Hmi_SetupTargets.BedLift
+  hmi.setup.support_height: Hmi_SetupTargets.SupportHeight
+  hmi.setup.support_fore_aft: Hmi_SetupTargets.SupportForeAft
   hmi.rom.shoulder.min: Hmi_RomShoulder.Min
   hmi.rom.shoulder.max: Hmi_RomShoulder.Max
   hmi.rom.elbow.min: Hmi_RomElbow.Min
@@ -172,6 +180,10 @@ roles:
   controller.state.phase: Controller_State.Phase
   controller.state.cycle_count: Controller_State.CycleCount
   controller.state.fault: Controller_State.FaultCode
+  controller.reply.command: Controller_CommandReply.Command
+  controller.reply.accepted: Controller_CommandReply.Accepted
+  controller.reply.reason: Controller_CommandReply.Reason
+  controller.reply.sequence: Controller_CommandReply.Sequence
   controller.telemetry.tracking_error_left: Controller_Telemetry.TrackingErrorLeft
   controller.telemetry.tracking_error_right: Controller_Telemetry.TrackingErrorRight
   controller.telemetry.peak_force: Controller_Telemetry.PeakForce

@@ -65,14 +65,20 @@ def _build_roles() -> dict[str, bool]:
         r[f"safety.status.{f}"] = f in ("state", "estop_pressed", "estop_latched")
     r.update(_heartbeat("safety", True))
     r["hmi.session.command"] = True  # the safety node resets its latch on Reset
-    for f in ("mode", "resistance", "speed_percent", "repetitions", "bend_angle"):
+    for f in ("mode", "resistance", "speed_percent", "repetitions", "bend_angle", "hold_time"):
         r[f"hmi.session.{f}"] = False
+    for f in ("abdomen_to_shoulder", "upper_arm", "forearm", "wrist_to_grip"):
+        r[f"hmi.patient.{f}"] = False
+    for f in ("bed_lift", "support_height", "support_fore_aft"):
+        r[f"hmi.setup.{f}"] = False
     for joint in ("shoulder", "elbow", "wrist"):
         r[f"hmi.rom.{joint}.min"] = False
         r[f"hmi.rom.{joint}.max"] = False
     r.update(_heartbeat("hmi", False))
     for f in ("state", "mode", "phase", "cycle_count", "fault"):
         r[f"controller.state.{f}"] = False
+    for f in ("command", "accepted", "reason", "sequence"):
+        r[f"controller.reply.{f}"] = False
     for f in ("tracking_error_left", "tracking_error_right", "peak_force"):
         r[f"controller.telemetry.{f}"] = False
     for f in ("major", "minor", "patch"):

@@ -32,7 +32,7 @@ def test_physical_signals_have_units() -> None:
     unitless = {"CRC", "Counter", "Command", "State", "Mode", "FaultCode", "NodeState", "Status",
                 "SafetyState", "Reason", "Major", "Minor", "Patch", "ProtocolMajor",
                 "ProtocolMinor", "EStopPressed", "EStopLatched", "StoActive", "LimitSwitches",
-                "LostSteps", "AtTarget"}
+                "LostSteps", "AtTarget", "Accepted", "Sequence"}
     for m in CODEC.messages:
         for s in m.dbc.signals:
             if s.name not in unitless:
