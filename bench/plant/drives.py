@@ -16,14 +16,30 @@ to the pull-out torque at the maximum step rate.
 
 from __future__ import annotations
 
+import contextlib
+import importlib
 import logging
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bench.plant.api import DriveFault, DriveStatus
+
+
+def _clip_ufunc() -> Any:
+    """The clip ufunc itself: np.clip's Python wrapper costs more than the arithmetic here."""
+    for name in ("numpy._core.umath", "numpy.core.umath"):
+        with contextlib.suppress(ImportError):
+            fn = getattr(importlib.import_module(name), "clip", None)
+            if fn is not None:
+                return fn
+    return np.clip  # pragma: no cover
+
+
+uclip = _clip_ufunc()
 
 log = logging.getLogger(__name__)
 
@@ -53,6 +69,7 @@ class DriveParams:
     brake_effort: float  # holding brake limit
     effort_unit_is_motor: bool  # report effort as motor torque (servo) or load force (setup axis)
     driven: bool = True
+    profile_speed: float = 0.0  # > 0: the drive ramps to each new target at this speed (setup axes)
 
     @classmethod
     def idle(cls, name: str) -> DriveParams:
@@ -94,6 +111,10 @@ class DriveBank:
         self.brake_max = a([p.brake_effort for p in params], dtype=float)
         self.motor_effort = a([p.effort_unit_is_motor for p in params], dtype=bool)
         self.driven = a([p.driven for p in params], dtype=bool)
+        self.profile_step = a([p.profile_speed * dt_s for p in params], dtype=float)
+        self.target = np.zeros(n)  # profiled axes: where the ramp goes
+        self.moving: set[int] = set()  # profiled axes on their ramp
+        self.profile_sat = np.zeros(n, dtype=bool)
         self.inv_loop_cpu = 1.0 / self.loop_cpu
         self.inv_dt = 1.0 / dt_s
         self.nvmax = -self.vmax
@@ -133,6 +154,9 @@ class DriveBank:
         self.integ[:] = 0.0
         self.sense(positions)
         self.sp_term = self.kp * self.sp
+        self.target[:] = positions
+        self.moving.clear()
+        self.profile_sat[:] = False
         self.effort[:] = 0.0
         self.v_raw[:] = 0.0
         self.u_raw[:] = 0.0
@@ -153,6 +177,11 @@ class DriveBank:
             return
         clamped = min(max(position, self.lo[i]), self.hi[i])
         self.flag_pos[i] = clamped != position
+        if self.profile_step[i] > 0.0:
+            self.target[i] = clamped
+            if clamped != self.sp[i]:
+                self.moving.add(i)
+            return
         vmax = self.vmax[i]
         vff = 0.0 if clamped != position else min(max(velocity, -vmax), vmax)
         self.sp[i] = clamped
@@ -171,6 +200,8 @@ class DriveBank:
             self.vff[i] = 0.0
             self.vff_dt[i] = 0.0
             self.sp_term[i] = self.kp[i] * self.sp[i]
+            self.target[i] = self.sp[i]
+            self.moving.discard(i)
             self.integ[i] = min(max(self.effort[i], -self.umax[i]), self.umax[i])
         if not on and self.enabled[i]:
             self.brake_pos[i] = position
@@ -225,21 +256,21 @@ class DriveBank:
             self.sp_term = self.kp * self.sp + self.vff
             if self.steps >= self.next_expiry:
                 self._expire()
+        if self.moving:
+            self._ramp()
         # cascade: position P (+ feed-forward) -> velocity limit -> velocity PI -> effort limit
         v = self.sp_term - self.kp * pos
         self.v_raw = v
-        v = np.maximum(v, self.nvmax)
-        np.minimum(v, self.vmax, out=v)
+        v = uclip(v, self.nvmax, self.vmax)
         v -= vm
         u = self.kv * v
         u += self.integ
         self.u_raw = u
-        u = np.maximum(u, self.numax)
-        np.minimum(u, self.umax, out=u)
+        u = uclip(u, self.numax, self.umax)
         v *= self.kiv_dt
         self.integ += v
         if not self.steps & 15:  # integrator clamped to the effort limit (anti-windup)
-            np.minimum(np.maximum(self.integ, self.numax), self.umax, out=self.integ)
+            uclip(self.integ, self.numax, self.umax, out=self.integ)
         if not self.all_active:
             brake = self.kb * (self.brake_pos - q) - self.cb * qd
             np.minimum(np.maximum(brake, -self.brake_max), self.brake_max, out=brake)
@@ -250,6 +281,22 @@ class DriveBank:
         np.tanh(f, out=f)
         f *= self.coulomb
         return u - f
+
+    def _ramp(self) -> None:
+        """Advance the profiled axes' demand towards their targets (off the common path)."""
+        for i in list(self.moving):
+            if not self.active[i]:
+                continue
+            step = float(self.profile_step[i])
+            d = min(max(float(self.target[i] - self.sp[i]), -step), step)
+            self.sp[i] += d
+            self.profile_sat[i] = abs(d) >= step
+            self.vff[i] = d / self.dt
+            if self.sp[i] == self.target[i]:
+                self.moving.discard(i)
+                self.vff[i] = 0.0
+                self.profile_sat[i] = False
+            self.sp_term[i] = self.kp[i] * self.sp[i] + self.vff[i]
 
     def _expire(self) -> None:
         done = self.expiry <= self.steps
@@ -272,7 +319,7 @@ class DriveBank:
             st |= DriveStatus.DISABLED
         if active and abs(self.u_raw[i]) > self.umax[i]:
             st |= DriveStatus.TORQUE_LIMIT
-        if active and abs(self.v_raw[i]) > self.vmax[i]:
+        if active and (abs(self.v_raw[i]) > self.vmax[i] or self.profile_sat[i]):
             st |= DriveStatus.VELOCITY_LIMIT
         if self.flag_pos[i]:
             st |= DriveStatus.POSITION_LIMIT

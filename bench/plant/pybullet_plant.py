@@ -28,7 +28,7 @@ from bench.device.model import Device
 from bench.errors import PlantError
 from bench.plant import api
 from bench.plant.api import AxisReading, DriveFault, DriveStatus, ForceReading
-from bench.plant.drives import DriveBank, DriveParams, Stepper, StepperParams
+from bench.plant.drives import DriveBank, DriveParams, Stepper, StepperParams, uclip
 from bench.plant.layout import (
     GRAVITY_M_S2,
     SIDES,
@@ -63,7 +63,9 @@ JOINT_ORDER = MACHINE_JOINTS + HANDLE_JOINTS
 BODIES = (("machine", ("bed_lift",)), ("handles", tuple(f"{s}_handle_x" for s in SIDES)))
 
 SERVO_BANDWIDTH_RAD_S = 2 * math.pi * 50.0  # velocity loop of the handle servos
-SETUP_BANDWIDTH_RAD_S = 2 * math.pi * 10.0  # linear setup actuators
+# linear setup actuators: a stiff screw drive that ramps to each target at its maximum speed
+SETUP_BANDWIDTH_RAD_S = 2 * math.pi * 50.0
+SETUP_LOOP_SPEED_FACTOR = 5.0  # loop velocity limit (no-load speed) / ramp speed
 SETUP_LOOP_COUNTS_PER_M = 1e7  # the setup actuators' internal motor encoder
 SETUP_FRICTION_FRACTION = 0.02  # Coulomb friction of a setup actuator, of its force limit
 STOP_OMEGA_DT = 0.05  # end-stop natural frequency x dt (stiff, yet stable with explicit torques)
@@ -142,7 +144,7 @@ class PybulletPlant:
                         axis,
                         1.0,
                         sa.max_force_N,
-                        sa.max_speed_m_s,
+                        SETUP_LOOP_SPEED_FACTOR * sa.max_speed_m_s,
                         SETUP_LOOP_COUNTS_PER_M,
                         1.0 / sa.resolution_m,
                         SETUP_FRICTION_FRACTION * sa.max_force_N,
@@ -153,6 +155,7 @@ class PybulletPlant:
                         SETUP_BANDWIDTH_RAD_S,
                         sa.max_force_N,
                         False,
+                        profile_speed=sa.max_speed_m_s,
                     )
                 )
             else:
@@ -335,6 +338,8 @@ class PybulletPlant:
         self._estop = False
         self._disturb = np.zeros(self._n)
         self._base = self._c0.copy()
+        # tau = lin . [q, qd, 1]: everything linear in the state, and the constant efforts
+        self._lin = np.hstack([self._a, self._b, self._base[:, None]])
         self._tau = np.zeros(self._n)
         self._read_state()
         self._bank.reset_state(self._q.copy())
@@ -409,8 +414,9 @@ class PybulletPlant:
         for body, idx, _, _ in self._blocks:
             st += tuple(pb.getJointStates(body, idx, physicsClientId=self._client))
         self._states = st
-        self._q = np.array([x[0] for x in st])
-        self._qd = np.array([x[1] for x in st])
+        self._x = np.array([y[0] for y in st] + [y[1] for y in st] + [1.0])
+        self._q = self._x[: self._n]
+        self._qd = self._x[self._n : 2 * self._n]
 
     def step(self, n: int = 1) -> None:
         """Advance the simulation by ``n`` fixed steps."""
@@ -418,7 +424,7 @@ class PybulletPlant:
         bank, stepper, tail = self._bank, self._stepper, self._tail
         c = self._client
         torque_mode = pb.TORQUE_CONTROL
-        a_mat, b_mat, base = self._a, self._b, self._base
+        lin = self._lin
         smap, lo, hi = self._stop_map, self._stop_lo, self._stop_hi
         k, cs = self._stop_k, self._stop_c
         set_torques, step_sim, get_states = (
@@ -428,16 +434,16 @@ class PybulletPlant:
         )
         update, step_ctrl = bank.update, stepper.control
         (b0, idx0, _, n0), (b1, idx1, _, _) = self._blocks
+        nq = self._n
         q, qd, st, tau = self._q, self._qd, self._states, self._tau
+        x = self._x
+        one = [1.0]
         for _ in range(n):
             tau = update(q, qd)
-            tau += a_mat.dot(q)
-            tau += b_mat.dot(qd)
-            tau += base
+            tau += lin.dot(x)  # viscous friction, belts, shoulder damping, constant efforts
             tau[tail] += step_ctrl(float(q[tail]), float(qd[tail]))
             s = smap.dot(q)
-            pen = np.maximum(s, lo)
-            np.minimum(pen, hi, out=pen)
+            pen = uclip(s, lo, hi)
             pen -= s
             if pen.dot(pen) > 0.0:
                 tau += smap.T.dot(k * pen - cs * smap.dot(qd) * (pen != 0.0))
@@ -446,8 +452,10 @@ class PybulletPlant:
             set_torques(b1, idx1, torque_mode, forces=f[n0:], physicsClientId=c)
             step_sim(physicsClientId=c)
             st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
-            q = np.array([x[0] for x in st])
-            qd = np.array([x[1] for x in st])
+            x = np.array([y[0] for y in st] + [y[1] for y in st] + one)
+            q = x[:nq]
+            qd = x[nq : 2 * nq]
+        self._x = x
         self._q, self._qd, self._states, self._tau = q, qd, st, tau
         self._steps += n
         self._time = self._steps * self.dt_s
@@ -617,6 +625,7 @@ class PybulletPlant:
         e = float(effort)
         self._disturb[self._jpos[joint]] = e if math.isfinite(e) else 0.0
         self._base = self._c0 + self._disturb
+        self._lin[:, -1] = self._base
 
     def ground_truth(self) -> GroundTruth:
         """The simulator's truth (not a sensor reading): for checks and reports only."""
