@@ -47,8 +47,28 @@
       <inertia ixx="3.30933333333" ixy="0" ixz="0" iyy="26.7093333333" iyz="0" izz="29.9333333333"/>
     </inertial>
     <visual>
-      <origin xyz="1 0 -0.04" rpy="0 0 0"/>
-      <geometry><box size="2 0.7 0.08"/></geometry>
+      <origin xyz="1 0.31 -0.04" rpy="0 0 0"/>
+      <geometry><box size="2 0.08 0.08"/></geometry>
+      <material name="frame"/>
+    </visual>
+    <visual>
+      <origin xyz="1 -0.31 -0.04" rpy="0 0 0"/>
+      <geometry><box size="2 0.08 0.08"/></geometry>
+      <material name="frame"/>
+    </visual>
+    <visual>
+      <origin xyz="0.04 0 -0.04" rpy="0 0 0"/>
+      <geometry><box size="0.08 0.7 0.08"/></geometry>
+      <material name="frame"/>
+    </visual>
+    <visual>
+      <origin xyz="0.6 0 -0.04" rpy="0 0 0"/>
+      <geometry><box size="0.08 0.7 0.08"/></geometry>
+      <material name="frame"/>
+    </visual>
+    <visual>
+      <origin xyz="1.96 0 -0.04" rpy="0 0 0"/>
+      <geometry><box size="0.08 0.7 0.08"/></geometry>
       <material name="frame"/>
     </visual>
   </link>

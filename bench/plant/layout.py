@@ -166,6 +166,25 @@ def _rod_x(x0: float, x1: float, radius: float, material: str) -> Visual:
     )
 
 
+def _bed_frame_visuals(length: float, width: float, tail_x: float) -> tuple[Visual, ...]:
+    """Side rails and cross members: the middle stays open for the arms reaching the handles."""
+    t = 0.08
+    rails = tuple(
+        Visual(
+            "box",
+            (length, t, t),
+            (0.5 * length, sy * (0.5 * width - 0.5 * t), -0.5 * t),
+            material="frame",
+        )
+        for sy in (1.0, -1.0)
+    )
+    cross = tuple(
+        Visual("box", (t, width, t), (x, 0.0, -0.5 * t), material="frame")
+        for x in (0.5 * t, tail_x, length - 0.5 * t)
+    )
+    return rails + cross
+
+
 def handle_plane_y(device: Device) -> float:
     """|Y| of the handle planes for this patient; raises when the machine cannot be set so."""
     hsw = device.patient.half_shoulder_width_m
@@ -243,7 +262,7 @@ def build_layout(device: Device) -> Layout:
         LinkSpec(
             "bed_frame",
             _box_inertial(bed.frame_mass_kg, frame_size, (0.5 * bed.length_m, 0.0, -0.04)),
-            (Visual("box", frame_size, (0.5 * bed.length_m, 0.0, -0.04), material="frame"),),
+            _bed_frame_visuals(bed.length_m, bed.width_m, m.tail.pivot_x_m),
         ),
         JointSpec(
             "bed_lift",

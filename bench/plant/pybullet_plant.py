@@ -118,6 +118,11 @@ class PybulletPlant:
         self._client = pb.connect(pb.GUI if gui else pb.DIRECT)
         if self._client < 0:
             raise PlantError("could not connect to the PyBullet physics server")
+        if gui:
+            pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self._client)
+            pb.resetDebugVisualizerCamera(
+                2.6, 45.0, -30.0, [1.0, 0.0, 0.6], physicsClientId=self._client
+            )
         self._setup_static()
         self._build()
 
@@ -211,13 +216,12 @@ class PybulletPlant:
         # f = bk (home_pad + r (x_h - home_h) - x_pad) + bc (r v_h - v_pad), and -r f on the handle
         kp = m.knee_pad
         r = kp.belt_ratio
-        other = {"left": "right", "right": "left"}
         pad_mass = _driven_inertia(lay, KNEE_JOINTS[0], through_passive=True)
         wb = BELT_OMEGA_DT / dt
         bk, bc = pad_mass * wb * wb, 2.0 * 0.7 * pad_mass * wb
         self._belt: list[tuple[int, int]] = []
         for s in SIDES:
-            h = self._jpos[f"{other[s] if kp.coupling == 'contralateral' else s}_handle_x"]
+            h = self._jpos[_coupled_handle(s, kp.coupling)]
             k = self._jpos[f"{s}_knee_pad"]
             self._belt.append((k, h))
             row_q, row_v = np.zeros(n), np.zeros(n)
@@ -400,12 +404,9 @@ class PybulletPlant:
                         f"[{j.lower:g}, {j.upper:g}] for patient {self.device.patient.name}"
                     )
         kp = m.knee_pad
-        src = "right" if kp.coupling == "contralateral" else "left"
         for s in SIDES:
-            hxs = home[
-                f"{src if s == 'left' else ('left' if src == 'right' else 'right')}_handle_x"
-            ]
-            home[f"{s}_knee_pad"] = kp.home_x_m + kp.belt_ratio * (hxs - kp.handle_home_x_m)
+            h = _coupled_handle(s, kp.coupling)
+            home[f"{s}_knee_pad"] = kp.home_x_m + kp.belt_ratio * (home[h] - kp.handle_home_x_m)
         return home
 
     # --- the hot path -----------------------------------------------------------------------
@@ -704,6 +705,13 @@ class PybulletPlant:
     def __repr__(self) -> str:
         d = self.device
         return f"PybulletPlant({d.name!r}, patient={d.patient.name!r}, dt_s={self.dt_s})"
+
+
+def _coupled_handle(side: str, coupling: str) -> str:
+    """The handle X joint whose belt drives ``side``'s knee pad."""
+    if coupling == "contralateral":
+        return f"{'right' if side == 'left' else 'left'}_handle_x"
+    return f"{side}_handle_x"
 
 
 def _wrap(angle: float, lower: float) -> float:
