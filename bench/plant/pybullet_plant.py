@@ -442,13 +442,14 @@ class PybulletPlant:
         for _ in range(n):
             tau = update(q, qd)
             tau += lin.dot(x)  # viscous friction, belts, shoulder damping, constant efforts
-            tau[tail] += step_ctrl(float(q[tail]), float(qd[tail]))
             s = smap.dot(q)
             pen = uclip(s, lo, hi)
             pen -= s
             if pen.dot(pen) > 0.0:
                 tau += smap.T.dot(k * pen - cs * smap.dot(qd) * (pen != 0.0))
             f = tau.tolist()
+            js = st[tail]
+            f[tail] += step_ctrl(js[0], js[1])
             set_torques(b0, idx0, torque_mode, forces=f[:n0], physicsClientId=c)
             set_torques(b1, idx1, torque_mode, forces=f[n0:], physicsClientId=c)
             step_sim(physicsClientId=c)
