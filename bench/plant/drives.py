@@ -116,7 +116,8 @@ class DriveBank:
         self.moving: set[int] = set()  # profiled axes on their ramp
         self.profile_sat = np.zeros(n, dtype=bool)
         self.inv_loop_cpu = 1.0 / self.loop_cpu
-        self.inv_dt = 1.0 / dt_s
+        self.vel_per_count = self.inv_loop_cpu / dt_s
+        self.kp_per_count = self.kp * self.inv_loop_cpu
         self.nvmax = -self.vmax
         self.numax = -self.umax
         # state
@@ -128,7 +129,7 @@ class DriveBank:
         self.next_expiry = -1  # earliest pending expiry (-1: none)
         self.steps = 0
         self.integ = np.zeros(n)
-        self.pos_meas = np.zeros(n)
+        self.counts = np.zeros(n)  # feedback encoder counts (float)
         self.vel_meas = np.zeros(n)
         self.effort = np.zeros(n)  # drive output at the load (motor effort * ratio, or brake)
         self.v_raw = np.zeros(n)  # velocity demand before its limit (for the status flags)
@@ -224,7 +225,7 @@ class DriveBank:
 
     def _set_fault(self, i: int, code: DriveFault, position: float | None = None) -> None:
         if self.active[i] or self.enabled[i]:
-            self.brake_pos[i] = self.pos_meas[i] if position is None else position
+            self.brake_pos[i] = self.position(i) if position is None else position
         if self.fault[i] == DriveFault.NONE:
             self.fault[i] = code
         self.enabled[i] = False
@@ -241,14 +242,13 @@ class DriveBank:
         """Sense the new joint state, then return the effort to apply at each joint for the next
         step (drive output minus Coulomb friction). ``q`` and ``qd`` are the true state: the
         loop sees only its encoder, the brakes and the friction see the truth."""
-        # encoder: quantised position, velocity from the count difference
-        pos = q * self.loop_cpu
-        np.floor(pos, out=pos)
-        pos *= self.inv_loop_cpu
-        vm = pos - self.pos_meas
-        vm *= self.inv_dt
+        # encoder: counts, velocity from the count difference
+        cnt = q * self.loop_cpu
+        np.floor(cnt, out=cnt)
+        vm = cnt - self.counts
+        vm *= self.vel_per_count
         self.vel_meas = vm
-        self.pos_meas = pos
+        self.counts = cnt
         self.steps += 1
         if self.next_expiry >= 0:
             self.sp += self.vff_dt
@@ -259,7 +259,7 @@ class DriveBank:
         if self.moving:
             self._ramp()
         # cascade: position P (+ feed-forward) -> velocity limit -> velocity PI -> effort limit
-        v = self.sp_term - self.kp * pos
+        v = self.sp_term - self.kp_per_count * cnt
         self.v_raw = v
         v = uclip(v, self.nvmax, self.vmax)
         v -= vm
@@ -308,7 +308,7 @@ class DriveBank:
 
     def sense(self, q: FloatArray) -> None:
         """Set the encoder to the state ``q`` (at power-up)."""
-        self.pos_meas = np.floor(q * self.loop_cpu) * self.inv_loop_cpu
+        self.counts = np.floor(q * self.loop_cpu)
         self.vel_meas = np.zeros_like(q)
 
     # --- readings ---------------------------------------------------------------------------
@@ -326,6 +326,10 @@ class DriveBank:
         if self.fault[i] != DriveFault.NONE:
             st |= DriveStatus.FAULT
         return st
+
+    def position(self, i: int) -> float:
+        """The feedback encoder's position of drive ``i``."""
+        return float(self.counts[i] * self.inv_loop_cpu[i])
 
     def read_counts(self, i: int, q: float) -> int:
         return int(math.floor(q * self.read_cpu[i]))
@@ -407,7 +411,7 @@ class Stepper:
         """Torque at the load from the field, after advancing the step generator by one step."""
         p = self.p
         dt = self.dt
-        if self.active:
+        if self.active and (self.rate != 0.0 or self.target != self.pos):
             rem = self.target - self.pos
             vmax = p.max_step_rate_hz
             v_stop = math.sqrt(2.0 * p.max_accel_hz_s * abs(rem))
@@ -420,8 +424,10 @@ class Stepper:
             else:
                 self.pos += self.rate * dt
             self.count = int(math.floor(self.pos + 0.5))
-        else:
+        elif not self.active:
             self.rate = 0.0
+            self.flag_vel = False
+        else:
             self.flag_vel = False
         rotor = load_angle * p.gear_ratio
         rotor_rate = load_rate * p.gear_ratio

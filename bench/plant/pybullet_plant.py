@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
+import operator
 import tempfile
 from pathlib import Path
 from types import TracebackType
@@ -438,7 +439,7 @@ class PybulletPlant:
         nq = self._n
         q, qd, st, tau = self._q, self._qd, self._states, self._tau
         x = self._x
-        one = [1.0]
+        pos_of, vel_of = operator.itemgetter(0), operator.itemgetter(1)
         for _ in range(n):
             tau = update(q, qd)
             tau += lin.dot(x)  # viscous friction, belts, shoulder damping, constant efforts
@@ -454,7 +455,7 @@ class PybulletPlant:
             set_torques(b1, idx1, torque_mode, forces=f[n0:], physicsClientId=c)
             step_sim(physicsClientId=c)
             st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
-            x = np.array([y[0] for y in st] + [y[1] for y in st] + one)
+            x = np.array([*map(pos_of, st), *map(vel_of, st), 1.0])
             q = x[:nq]
             qd = x[nq : 2 * nq]
         self._x = x
