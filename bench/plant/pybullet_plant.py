@@ -74,6 +74,7 @@ BELT_OMEGA_DT = 0.1  # knee-pad belt stiffness, same measure
 SWITCH_BAND_M = 0.002  # a limit switch is made this close to the end of travel
 SWITCH_BAND_RAD = 0.005
 SOLVER_ITERATIONS = 20
+DISTURBANCE_LIMIT = 10.0  # a disturbance is at most this many times the largest drive effort
 # patient's shoulder range (planar-chain angle q1); the shoulder is a ball joint, so its stop and
 # damping are applied as the equivalent torques on the grip, wrist and elbow joints
 _SHOULDER_MAP = (1.0, -1.0, -1.0)  # d(q1)/d(phi, wrist, elbow)
@@ -271,6 +272,9 @@ class PybulletPlant:
         )
         self._t_range, self._t_res = sens.handle_torque_range_Nm, sens.handle_torque_resolution_Nm
         self._grip_weight = m.handle.grip_mass_kg * GRAVITY_M_S2
+        self._disturbance_limit = DISTURBANCE_LIMIT * max(
+            float(self._bank.umax.max()), st.holding_torque_Nm * m.tail.gear_ratio
+        )
 
     def _build(self) -> None:
         c = self._client
@@ -619,14 +623,16 @@ class PybulletPlant:
     # --- simulation-only access -------------------------------------------------------------
     def set_disturbance(self, joint_or_axis: str, effort: float) -> None:
         """Simulation only: a constant external effort (N or N m) on a joint, e.g. a load on the
-        tail stage; 0 removes it. Non-finite values are ignored."""
+        tail stage; 0 removes it. Non-finite values are ignored, huge ones bounded."""
         joint = AXIS_JOINTS.get(joint_or_axis, joint_or_axis)
         if joint not in self._jpos:
             raise PlantError(
                 f"unknown joint or axis '{joint_or_axis}' (joints: {', '.join(JOINT_ORDER)})"
             )
         e = float(effort)
-        self._disturb[self._jpos[joint]] = e if math.isfinite(e) else 0.0
+        bound = self._disturbance_limit  # keeps the physics sane
+        e = min(max(e, -bound), bound) if math.isfinite(e) else 0.0
+        self._disturb[self._jpos[joint]] = e
         self._base = self._c0 + self._disturb
         self._lin[:, -1] = self._base
 

@@ -157,15 +157,31 @@ def test_garbage_commands_never_make_the_plant_raise() -> None:
         st.floats(allow_nan=True, allow_infinity=True),
         st.floats(min_value=-10.0, max_value=10.0),
     )
+    ops = st.one_of(
+        st.tuples(st.just("command"), st.sampled_from(ALL_AXES), values, values),
+        st.tuples(st.just("enable"), st.sampled_from(ALL_AXES), st.booleans(), st.just(0.0)),
+        st.tuples(st.just("reset_fault"), st.sampled_from(ALL_AXES), st.just(0.0), st.just(0.0)),
+        st.tuples(st.just("estop"), st.just(""), st.booleans(), st.just(0.0)),
+        st.tuples(st.just("load"), st.sampled_from(ALL_AXES), values, st.just(0.0)),
+    )
 
     with PybulletPlant() as p:
         p.enable_all()
 
         @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
-        @given(st.lists(st.tuples(st.sampled_from(ALL_AXES), values, values), max_size=8))
-        def run(cmds: list[tuple[str, float, float]]) -> None:
-            for axis, pos, vel in cmds:
-                p.command(axis, pos, vel)
+        @given(st.lists(ops, max_size=10))
+        def run(seq: list[tuple[str, str, object, float]]) -> None:
+            for op, axis, a, b in seq:
+                if op == "command":
+                    p.command(axis, a, b)  # type: ignore[arg-type]
+                elif op == "enable":
+                    p.enable(axis, bool(a))
+                elif op == "reset_fault":
+                    p.reset_fault(axis)
+                elif op == "estop":
+                    p.set_estop(bool(a))
+                else:
+                    p.set_disturbance(axis, a)  # type: ignore[arg-type]
                 p.step(5)
             for axis in ALL_AXES:
                 p.read(axis)
