@@ -125,8 +125,12 @@ class PybulletPlant:
             pb.resetDebugVisualizerCamera(
                 2.6, 45.0, -30.0, [1.0, 0.0, 0.6], physicsClientId=self._client
             )
-        self._setup_static()
-        self._build()
+        try:
+            self._setup_static()
+            self._build()
+        except BaseException:
+            self.close()
+            raise
 
     # --- construction ---------------------------------------------------------------------
     def _setup_static(self) -> None:
@@ -259,10 +263,7 @@ class PybulletPlant:
         for s in SIDES:
             c0[self._jpos[f"{s}_handle_z"]] += reflected_inertia(m.drives.handle_z) * GRAVITY_M_S2
         self._phi = [self._jpos[f"{s}_handle_phi"] for s in SIDES]
-        self._wrist = [self._jpos[f"{s}_wrist"] for s in SIDES]
-        self._elbow = [self._jpos[f"{s}_elbow"] for s in SIDES]
         self._tail = self._jpos["tail_bend"]
-        self._knee = [self._jpos[j] for j in KNEE_JOINTS]
         self._rng = np.random.default_rng(self._seed)
         sens = m.sensors
         self._f_range, self._f_res, self._f_noise = (

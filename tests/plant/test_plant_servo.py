@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from conftest import SIDES, drive_poses, machine_setpoints
+from plant_helpers import SIDES, drive_poses, machine_setpoints
 
 from bench.kinematics import crawl, fk
 from bench.plant.api import DriveStatus
