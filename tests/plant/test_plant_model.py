@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from bench.plant.api import ALL_AXES
+from bench.plant.api import ALL_AXES, DriveStatus
 from bench.plant.pybullet_plant import PybulletPlant
 
 
@@ -62,3 +62,14 @@ def test_velocity_reading_follows_a_ramp(plant: PybulletPlant) -> None:
         plant.command("left.handle_z", x0 + v * k * plant.dt_s, v)
         plant.step()
     assert plant.read("left.handle_z").velocity == pytest.approx(v, rel=0.05)
+
+
+def test_end_stops_hold_a_free_axis_pushed_past_its_travel(plant: PybulletPlant) -> None:
+    bend = plant.device.machine.tail.bend_rad
+    plant.enable("tail.bend", False)  # the stepper lets go: nothing but the stop holds the stage
+    plant.set_disturbance("tail.bend", 100.0)
+    plant.step(2000)
+    t = plant.ground_truth()
+    assert t.tail_bend_rad == pytest.approx(bend.max, abs=math.radians(0.5))
+    assert plant.limit_switches()["tail.bend.max"]
+    assert plant.read("tail.bend").status & DriveStatus.LOST_STEPS  # the count no longer holds
