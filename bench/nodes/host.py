@@ -212,6 +212,23 @@ class NodeHost:
             except Exception:
                 self._node_error(p.node, f"tx {p.message}")
 
+    def send_now(self, node: Node, prefix: str) -> None:
+        """Send ``node``'s messages under ``prefix`` at once (an event, such as a new command);
+        their next cyclic frame follows one cycle later."""
+        now, t = self.clock.now_ns, self.clock.now_s
+        values: dict[str, float] | None = None
+        for p in self._periodic:
+            if p.node is not node or p.prefix != prefix:
+                continue
+            try:
+                if values is None:
+                    values = node.tx(prefix, t)
+                signals = self.binding.to_signals(values).get(p.message, {})
+                self.port.send(p.message, self.codec.clip(p.message, signals))
+            except Exception:
+                self._node_error(node, f"tx {p.message}")
+            p.due_ns = now + p.period_ns
+
     def _node_error(self, node: Node, where: str) -> None:
         key = f"{node.role}.{where}"
         self.node_errors[key] += 1

@@ -1,0 +1,786 @@
+"""The reference controller: what the trainer's firmware must do, speaking only CAN.
+
+One :meth:`ReferenceController.step` is one control cycle (5 ms by default):
+
+1. read every frame that arrived (drive, stepper, setup and force status, safety status,
+   heartbeats, HMI commands), with the end-to-end checks of :class:`~bench.canbus.CanPort`;
+2. monitor: e-stop, heartbeat deadlines, drive faults, handle force cap, repeated end-to-end
+   failures; each drives the session state machine (:mod:`bench.controller.states`);
+3. act on a new HMI command (answered on ``Controller_CommandReply``);
+4. compute this cycle's setpoints from the active motion (setup approach, crawl plan,
+   admittance, stop ramp), check them against the range of motion, the machine ranges and the
+   velocity limits, and send them with the state and heartbeat frames due this cycle.
+
+It never touches the plant. It runs in-process on the bench clock (``step`` called by the bench
+every period) or standalone on the wall clock (``bench firmware --bus SPEC``).
+
+Deadlines (documented for the firmware team, checked by the scenarios):
+- e-stop seen on ``Safety_Status``: drives disabled in the same cycle;
+- HMI heartbeat missing for ``hmi_timeout_s`` (0.3 s, three cycles of 100 ms): controlled stop;
+- a node's heartbeat missing for ``node_timeout_s`` (0.3 s), or a drive's status for
+  ``status_timeout_s`` (0.05 s, ten cycles of 5 ms): controlled stop, then FAULT;
+- handle force above ``force_cap_N``: controlled stop, then FAULT;
+- ``e2e_max_in_row`` consecutive end-to-end failures of one message, or a drive in FAULT:
+  FAULT at once, drives disabled.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bench.canbus.clock import BenchClock, to_ns
+from bench.canbus.port import CanPort, RxFrame
+from bench.controller.geometry import SetupPose, axes_to_pose, pose_to_axes, velocity_to_axes
+from bench.controller.plan import BendPlan, CrawlPlan, quintic_move_time, quintic_step
+from bench.controller.states import (
+    Command,
+    Event,
+    FaultCode,
+    Mode,
+    Outcome,
+    Reject,
+    SessionStateMachine,
+    State,
+)
+from bench.device import load_device
+from bench.device.model import ArmModel, Device, JointRanges, Range
+from bench.kinematics import crawl, fk, ik, jacobian
+from bench.nodes.codes import DriveCommand, DriveState, SetupCommand, StepperCommand
+from bench.plant.api import SERVO_AXES, SIDES
+
+log = logging.getLogger(__name__)
+
+AXIS_NODE = {
+    f"{side}.{axis}": f"{side.capitalize()}Handle{suffix}"
+    for side in SIDES
+    for axis, suffix in (("handle_x", "X"), ("handle_z", "Z"), ("handle_phi", "Phi"))
+}
+NODES = (*AXIS_NODE.values(), "TailStepper", "SetupActuators", "LeftForceSensor",
+         "RightForceSensor", "SafetyNode")  # fmt: skip
+HMI_ROM = {"shoulder": "Hmi_RomShoulder", "elbow": "Hmi_RomElbow", "wrist": "Hmi_RomWrist"}
+MODES = {
+    Mode.PASSIVE_SYNC,
+    Mode.PASSIVE_ALTERNATING,
+    Mode.LATERAL_BEND,
+    Mode.ACTIVE,
+}
+
+
+@dataclass
+class ControllerConfig:
+    period_s: float = 0.005
+    hmi_timeout_s: float = 0.3
+    node_timeout_s: float = 0.3
+    status_timeout_s: float = 0.05
+    boot_timeout_s: float = 5.0
+    force_cap_N: float = 150.0
+    e2e_max_in_row: int = 3
+    ramp_s: float = 2.0
+    setup_tolerance_m: float = 1e-3
+    still_speed: float = 2e-3  # m/s (or rad/s) below which an axis counts as still
+    approach_speed: float = 0.1  # m/s, peak speed of an approach move (linear axes)
+    approach_accel: float = 0.2  # m/s^2
+    approach_speed_rot: float = 0.5  # rad/s (grip rotation)
+    approach_accel_rot: float = 1.0  # rad/s^2
+    range_tolerance_rad: float = 1e-6
+    joint_speed_limit_rad_s: float = 1.5
+    resistance_damping_Ns_per_level: float = 8.0  # active mode: path damping per level
+    active_mass_kg: float = 4.0  # active mode: virtual mass along the path
+    active_dead_band_N: float = 5.0
+
+
+@dataclass
+class DriveIn:
+    state: int = int(DriveState.NOT_READY_TO_SWITCH_ON)
+    position: float = math.nan
+    velocity: float = 0.0
+    fault: int = 0
+    status_t: float | None = None
+
+
+@dataclass
+class HmiIn:
+    command: int = 0
+    mode: int = 0
+    speed_percent: float = 100.0
+    repetitions: int = 1
+    bend_rad: float = 0.0
+    hold_s: float = 0.0
+    resistance: float = 0.0
+    rom: dict[str, tuple[float, float]] = field(default_factory=dict)
+    patient: tuple[float, float, float, float] | None = None
+    setup: SetupPose | None = None
+
+
+Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
+
+
+class ReferenceController:
+    """The executable model of the trainer firmware (see the module docstring)."""
+
+    def __init__(
+        self,
+        port: CanPort,
+        device: Device | None = None,
+        config: ControllerConfig | None = None,
+    ) -> None:
+        self.port = port
+        self.clock = port.clock
+        self.device = device or load_device()
+        self.cfg = config or ControllerConfig()
+        self.sm = SessionStateMachine()
+        self.codec = port.codec
+        self.drives = {axis: DriveIn() for axis in SERVO_AXES}
+        self.heartbeat_t: dict[str, float] = {}
+        self.hmi = HmiIn()
+        self.hmi_t: float | None = None
+        self.force = {side: (0.0, 0.0) for side in SIDES}
+        self.estop = False
+        self.setup_meas: SetupPose | None = None
+        self.stepper_pos = 0.0
+        self.e2e_in_row: dict[str, int] = {}
+        self.start_t = self.clock.now_s
+        self.reply: dict[str, float] = {"Command": 0, "Accepted": 0, "Reason": 0, "Sequence": 0}
+        self._reply_due = False
+        self._last_cmd = 0
+        self._fault_reset_cycles = 0
+        self._due: dict[str, int] = {}
+        self.setpoints = np.full(6, math.nan)
+        self.setpoint_vel = np.zeros(6)
+        self.motion: Motion | None = None
+        self.motion_end = math.inf
+        self.plan: CrawlPlan | None = None
+        self.plan_t0 = 0.0
+        self.bend: BendPlan | None = None
+        self.bend_t0 = 0.0
+        self.bend_target = 0.0
+        self.setup_pose = SetupPose.default(self.device)
+        self.active_s = 0.0  # active mode: crawl time along the path and its rate
+        self.active_rate = 0.0
+        self._active_stopping = False
+        self._force_tare: dict[str, tuple[float, float]] | None = None
+        self.cycle_count = 0
+        self.phase = 0.0
+        self.peak_force = 0.0
+        self.errors: list[str] = []
+        self._cycle_ns = to_ns(self.cfg.period_s)
+
+    # ---------------------------------------------------------------------------- helpers
+    @property
+    def arm(self) -> ArmModel:
+        base = self.device.arm
+        if self.hmi.patient is None:
+            return base
+        l1, l2, l3, l4 = self.hmi.patient
+        return ArmModel(l1, l2, l3, l4, base.ranges)
+
+    @property
+    def state(self) -> State:
+        return self.sm.state
+
+    def _now(self) -> float:
+        return self.clock.now_s
+
+    # ---------------------------------------------------------------------------- receive
+    def _receive(self, now: float) -> None:
+        for f in self.port.poll():
+            try:
+                self._on_frame(f, now)
+            except Exception as exc:  # a decoding surprise must not stop the control loop
+                log.exception("controller: frame %s", f.name)
+                self.errors.append(f"{f.name}: {exc}")
+
+    def _on_frame(self, f: RxFrame, now: float) -> None:
+        name = f.name
+        if name is None:
+            return
+        if f.decoded is None:
+            if f.kind in ("crc", "counter_repeated", "counter_skipped", "range", "dlc"):
+                n = self.e2e_in_row.get(name, 0) + 1
+                self.e2e_in_row[name] = n
+                if n >= self.cfg.e2e_max_in_row:
+                    log.error("controller: %d bad %s frames in a row (%s)", n, name, f.kind)
+                    self.sm.fail(FaultCode.E2E, controlled=False)
+            return
+        self.e2e_in_row[name] = 0
+        v = f.decoded.values
+        if name.endswith("_Heartbeat"):
+            self.heartbeat_t[name[: -len("_Heartbeat")]] = now
+            if name == "HMI_Heartbeat":
+                self.hmi_t = now
+            return
+        if name.endswith("_Status") and name[: -len("_Status")] in AXIS_NODE.values():
+            axis = _axis_of(name[: -len("_Status")])
+            d = self.drives[axis]
+            d.state, d.position, d.velocity = int(v["State"]), v["Position"], v["Velocity"]
+            d.fault, d.status_t = int(v["FaultCode"]), now
+        elif name == "Safety_Status":
+            self.estop = bool(v["EStopPressed"])
+        elif name in ("LeftHandleForce", "RightHandleForce"):
+            side = "left" if name.startswith("Left") else "right"
+            self.force[side] = (v["Fx"], v["Fz"])
+        elif name == "Setup_Status":
+            self.setup_meas = SetupPose(v["BedLift"], v["SupportHeight"], v["SupportForeAft"])
+        elif name == "TailStepper_Status":
+            self.stepper_pos = v["Position"]
+        elif name == "Hmi_SessionCommand":
+            self._on_session(v)
+        elif name in HMI_ROM.values():
+            joint = next(j for j, m in HMI_ROM.items() if m == name)
+            self.hmi.rom[joint] = (v["Min"], v["Max"])
+        elif name == "Hmi_PatientSetup":
+            self.hmi.patient = (
+                v["AbdomenToShoulder"],
+                v["UpperArm"],
+                v["Forearm"],
+                v["WristToGrip"],
+            )
+        elif name == "Hmi_SetupTargets":
+            self.hmi.setup = SetupPose(v["BedLift"], v["SupportHeight"], v["SupportForeAft"])
+
+    def _on_session(self, v: dict[str, float]) -> None:
+        h = self.hmi
+        h.mode, h.speed_percent = int(v["Mode"]), v["SpeedPercent"]
+        h.repetitions, h.bend_rad = int(v["Repetitions"]), v["BendAngle"]
+        h.hold_s, h.resistance = v["HoldTime"], v["Resistance"]
+        cmd = int(v["Command"])
+        if cmd != self._last_cmd:
+            self._last_cmd = cmd
+            if cmd != Command.NONE:
+                self._command(cmd)
+
+    # ---------------------------------------------------------------------------- commands
+    def _command(self, raw: int) -> None:
+        now = self._now()
+        try:
+            cmd = Command(raw)
+        except ValueError:
+            self._answer(raw, Outcome(False, Reject.UNKNOWN_COMMAND, f"command {raw}"))
+            return
+        mode = Mode(self.hmi.mode) if self.hmi.mode in Mode._value2member_map_ else Mode.NONE
+        before = self.sm.state
+        if cmd is Command.START and before is State.READY:
+            problem = self._check_session(mode)
+            if problem:
+                self._answer(raw, Outcome(False, Reject.BAD_PARAMETER, problem))
+                return
+        out = self.sm.command(cmd, mode)
+        self._answer(raw, out)
+        if not out.accepted:
+            log.info("controller: %s refused in %s: %s", cmd.name, before.name, out.detail)
+            return
+        if cmd is Command.SETUP:
+            self._begin_setup(now)
+        elif cmd is Command.START:
+            self._begin_session(now, mode)
+        elif cmd is Command.STOP:
+            self._begin_stop(now)
+        elif cmd is Command.RESET:
+            self._fault_reset_cycles = 4
+            self.motion = None
+            self.plan = self.bend = None
+
+    def _answer(self, raw: int, out: Outcome) -> None:
+        self.reply = {
+            "Command": raw if 0 <= raw <= 4 else 0,
+            "Accepted": int(out.accepted),
+            "Reason": int(out.reason),
+            "Sequence": (int(self.reply["Sequence"]) + 1) % 256,
+        }
+        self._reply_due = True
+
+    def _check_session(self, mode: Mode) -> str:
+        """Why the session parameters cannot run, or '' when they can."""
+        if mode not in MODES:
+            return "START needs a training mode"
+        if mode in (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING, Mode.ACTIVE):
+            try:
+                self._crawl_plan(mode)
+            except ValueError as exc:
+                return str(exc)
+        if mode is Mode.LATERAL_BEND:
+            tail = self.device.machine.tail.bend_rad
+            if self.hmi.bend_rad == 0.0 or not tail.contains(self.hmi.bend_rad):
+                return (
+                    f"bend angle {math.degrees(self.hmi.bend_rad):.1f} deg outside "
+                    f"(0, {math.degrees(tail.max):.1f}] deg"
+                )
+        return ""
+
+    def _rom(self) -> JointRanges | None:
+        if not self.hmi.rom:
+            return None
+        ranges = []
+        for joint, mach in zip(("shoulder", "elbow", "wrist"), self.device.arm.ranges.as_tuple(),
+                               strict=True):  # fmt: skip
+            lo, hi = self.hmi.rom.get(joint, (mach.min, mach.max))
+            ranges.append(Range(lo, hi))
+        return JointRanges(*ranges)
+
+    def _crawl_plan(self, mode: Mode) -> CrawlPlan:
+        return CrawlPlan(
+            self.arm,
+            self.device.trajectory,
+            speed_scale=self.hmi.speed_percent / 100.0,
+            repetitions=max(1, self.hmi.repetitions) if self.hmi.repetitions else 10_000,
+            alternating=mode is Mode.PASSIVE_ALTERNATING,
+            ramp_s=self.cfg.ramp_s,
+            rom=self._rom(),
+        )
+
+    # ---------------------------------------------------------------------------- motions
+    def _current(self) -> np.ndarray:
+        """Where the handles are commanded now (or measured, before any command)."""
+        meas = np.array([self.drives[a].position for a in SERVO_AXES])
+        return np.where(np.isfinite(self.setpoints), self.setpoints, meas)
+
+    def _move_to(self, now: float, target: np.ndarray) -> None:
+        start = self._current()
+        if not np.all(np.isfinite(start)):
+            start = target.copy()
+        c = self.cfg
+        dur = c.period_s
+        for i, axis in enumerate(SERVO_AXES):
+            rot = axis.endswith("phi")
+            speed = c.approach_speed_rot if rot else c.approach_speed
+            accel = c.approach_accel_rot if rot else c.approach_accel
+            dur = max(dur, quintic_move_time(float(target[i] - start[i]), speed, accel))
+
+        def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
+            s, ds, _ = quintic_step((t - now) / dur)
+            return start + (target - start) * s, (target - start) * (ds / dur)
+
+        self.motion, self.motion_end = motion, now + dur
+
+    def _start_pose_axes(self, plan: CrawlPlan, setup: SetupPose) -> np.ndarray:
+        out = []
+        for i, _side in enumerate(SIDES):
+            pose, _ = plan.handle(np.array([0.0]), i)
+            out.append(pose_to_axes(self.device, setup, pose[0]))
+        return np.concatenate(out)
+
+    def _begin_setup(self, now: float) -> None:
+        self.setup_pose = self.hmi.setup or SetupPose.default(self.device)
+        try:
+            plan = CrawlPlan(self.arm, self.device.trajectory, ramp_s=self.cfg.ramp_s)
+        except ValueError as exc:
+            log.error("controller: no start pose for this patient: %s", exc)
+            self.sm.fail(FaultCode.RANGE, controlled=False)
+            return
+        self._move_to(now, self._start_pose_axes(plan, self.setup_pose))
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        self.cycle_count, self.phase, self.peak_force = 0, 0.0, 0.0
+        if mode is Mode.LATERAL_BEND:
+            m = self.device.machine
+            rate = m.stepper.max_step_rate_hz / (m.stepper.steps_per_rev * m.stepper.microsteps)
+            acc = m.stepper.max_accel_hz_s / (m.stepper.steps_per_rev * m.stepper.microsteps)
+            scale = 2 * math.pi / m.tail.gear_ratio
+            self.bend = BendPlan(
+                abs(self.hmi.bend_rad),
+                self.hmi.hold_s,
+                max(1, self.hmi.repetitions),
+                rate * scale,
+                acc * scale,
+            )
+            self.bend_t0 = now
+            return
+        plan = self._crawl_plan(mode)
+        self.plan = plan
+        start = self._start_pose_axes(plan, self.setup_pose)
+        self._move_to(now, start)  # a no-op length when setup left the handles there
+        self.plan_t0 = self.motion_end
+        self.active_s, self.active_rate = 0.0, 0.0
+        self._active_stopping, self._force_tare = False, None
+        if mode is Mode.ACTIVE:
+            return
+        setup = self.setup_pose
+        approach, approach_end = self.motion, self.motion_end
+
+        def crawl(t: float) -> tuple[np.ndarray, np.ndarray]:
+            if t < approach_end and approach is not None:
+                return approach(t)
+            pos, vel = [], []
+            for i in range(2):
+                pose, v = plan.handle(np.array([t - self.plan_t0]), i)
+                pos.append(pose_to_axes(self.device, setup, pose[0]))
+                vel.append(velocity_to_axes(v[0]))
+            return np.concatenate(pos), np.concatenate(vel)
+
+        self.motion, self.motion_end = crawl, self.plan_t0 + plan.duration_s
+
+    def _begin_stop(self, now: float) -> None:
+        if self.plan is not None and self.sm.mode is Mode.ACTIVE and now >= self.plan_t0:
+            self._active_stopping = True
+        elif self.plan is not None and now >= self.plan_t0:
+            self.plan.request_stop(now - self.plan_t0)
+            self.motion_end = self.plan_t0 + self.plan.duration_s
+        elif self.bend is not None:
+            start = self.stepper_pos
+            dur = max(1.0, abs(start) / max(self.bend.max_speed_rad_s * 0.5, 1e-6))
+            t0 = now
+            self.bend = None
+            self._bend_return = (start, t0, dur)
+        else:
+            self._decelerate(now)
+
+    def _decelerate(self, now: float) -> None:
+        p0, v0 = self._current(), self.setpoint_vel.copy()
+        dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
+
+        def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
+            u = min(max((t - now) / dur, 0.0), 1.0)
+            s, _, _ = quintic_step(u)
+            integral = u**4 * (2.5 + u * (-3.0 + u))
+            return p0 + v0 * dur * (u - integral), v0 * (1.0 - s)
+
+        self.motion, self.motion_end = motion, now + dur
+        self.plan = None
+
+    # ---------------------------------------------------------------------------- monitor
+    def _monitor(self, now: float) -> None:
+        sm = self.sm
+        if self.estop and sm.state is not State.ESTOP_LATCHED:
+            log.warning("controller: e-stop at %.3f s", now)
+            sm.event(Event.ESTOP_PRESSED)
+        elif not self.estop and sm.estop_pressed:
+            sm.event(Event.ESTOP_RELEASED)
+        up = now - self.start_t
+        if sm.state is State.BOOT:
+            if all(n in self.heartbeat_t for n in NODES) and self.setup_meas is not None:
+                sm.event(Event.BOOT_DONE)
+            elif up > self.cfg.boot_timeout_s:
+                missing = [n for n in NODES if n not in self.heartbeat_t]
+                log.error("controller: nodes silent at boot: %s", ", ".join(missing))
+                sm.fail(FaultCode.DRIVE_HEARTBEAT, controlled=False)
+            return
+        if sm.state in (State.FAULT, State.ESTOP_LATCHED):
+            return
+        if self.hmi_t is not None and now - self.hmi_t > self.cfg.hmi_timeout_s:
+            log.warning("controller: HMI heartbeat lost at %.3f s", now)
+            sm.fail(FaultCode.HMI_HEARTBEAT)
+        for node in NODES:
+            last = self.heartbeat_t.get(node)
+            if last is not None and now - last > self.cfg.node_timeout_s:
+                log.warning("controller: %s heartbeat lost at %.3f s", node, now)
+                sm.fail(FaultCode.DRIVE_HEARTBEAT)
+        for axis, d in self.drives.items():
+            late = d.status_t is not None and now - d.status_t > self.cfg.status_timeout_s
+            if late and sm.moving:
+                log.warning("controller: %s status lost at %.3f s", axis, now)
+                sm.fail(FaultCode.DRIVE_HEARTBEAT)
+            if d.state == DriveState.FAULT and sm.state is not State.BOOT:
+                log.error("controller: %s in FAULT (code %d)", axis, d.fault)
+                sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
+        peak = max(math.hypot(*f) for f in self.force.values())
+        self.peak_force = max(self.peak_force, peak)
+        if peak > self.cfg.force_cap_N and sm.moving:
+            log.warning("controller: handle force %.1f N over the cap at %.3f s", peak, now)
+            sm.fail(FaultCode.FORCE_CAP)
+
+    # ---------------------------------------------------------------------------- control
+    def _control(self, now: float) -> None:
+        sm = self.sm
+        st = sm.state
+        if st is State.STOPPING and self._stop_pending:
+            self._begin_stop(now)
+            self._stop_pending = False
+        arrived = self.motion is not None and now >= self.motion_end
+        if st is State.SETUP and arrived and self._setup_reached():
+            sm.event(Event.SETUP_DONE)
+        if st in (State.RUNNING, State.STOPPING) and sm.mode is Mode.ACTIVE:
+            self._active(now)
+        if st is State.RUNNING:
+            if self.bend is not None and now - self.bend_t0 >= self.bend.duration_s:
+                sm.event(Event.MOTION_DONE)
+            elif self.plan is not None and now >= self.plan_t0:
+                tau = float(self.plan.wave_time(now - self.plan_t0)[0])
+                self.cycle_count = int(tau // self.plan.period_s)
+                self.phase = (tau % self.plan.period_s) / self.plan.period_s
+                natural_end = self.plan.stop_time_s <= now - self.plan_t0
+                if self.sm.mode is not Mode.ACTIVE and natural_end:
+                    sm.event(Event.MOTION_DONE)
+        if sm.state is State.STOPPING and self._still(now):
+            sm.event(Event.STILL)
+            if sm.state is State.READY:
+                self.motion = None
+                self.plan = None
+        if self.motion is not None and sm.moving:
+            pos, vel = self.motion(now)
+            if not self._safe(pos, vel, now):
+                return
+            self.setpoints, self.setpoint_vel = pos, vel
+        elif sm.state is State.READY or (sm.state is State.RUNNING and self.bend is not None):
+            self.setpoint_vel = np.zeros(6)  # hold where the last motion ended
+
+    _stop_pending = False
+    _bend_return: tuple[float, float, float] | None = None
+
+    def _setup_reached(self) -> bool:
+        if self.setup_meas is None:
+            return False
+        tol = self.cfg.setup_tolerance_m
+        a, b = self.setup_meas, self.setup_pose
+        return (
+            abs(a.bed_lift - b.bed_lift) < tol
+            and abs(a.support_height - b.support_height) < tol
+            and abs(a.support_fore_aft - b.support_fore_aft) < tol
+        )
+
+    def _still(self, now: float) -> bool:
+        if now < self.motion_end:
+            return False
+        if self._bend_return is not None:
+            start, t0, dur = self._bend_return
+            if now < t0 + dur or abs(self.stepper_pos) > 2e-3:
+                return False
+            self._bend_return = None
+        speeds = [abs(d.velocity) for d in self.drives.values()]
+        return max(speeds) < self.cfg.still_speed
+
+    def _safe(self, pos: np.ndarray, vel: np.ndarray, now: float) -> bool:
+        """Check this cycle's setpoints; on a violation fault and keep the last setpoints."""
+        problem = ""
+        if not np.all(np.isfinite(pos)):
+            problem = "non-finite setpoint"
+        else:
+            h = self.device.machine.handle
+            for i, side in enumerate(SIDES):
+                x, z, phi = pos[3 * i : 3 * i + 3]
+                if not (h.travel_x_m.contains(x, 1e-6) and h.travel_z_m.contains(z, 1e-6)
+                        and h.phi_rad.contains(phi, 1e-6)):  # fmt: skip
+                    problem = f"{side} handle setpoint outside the machine travel"
+                    break
+                if self.sm.state is State.RUNNING and now >= self.plan_t0 and self.plan:
+                    pose = axes_to_pose(self.device, self.setup_pose, pos[3 * i : 3 * i + 3])
+                    res = ik(self.plan.arm, pose)
+                    if not bool(res.ok):
+                        problem = f"{side} arm setpoint {res.reason}"
+                        break
+        if problem:
+            log.error("controller: %s at %.3f s", problem, now)
+            self.errors.append(problem)
+            self.sm.fail(FaultCode.RANGE, controlled=False)
+            return False
+        return True
+
+    def _crawl_at(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
+        """Handle axis positions of both sides at crawl time ``tau`` and their d/dtau."""
+        plan = self.plan
+        assert plan is not None
+        pos, der = [], []
+        for i in range(2):
+            q, dq, _ = crawl(
+                plan.arm,
+                plan.spec,
+                tau,
+                amplitude_scale=plan.amplitude_scale,
+                phase_offset_rad=plan.phases_rad[i],
+                check_range=False,
+            )
+            pos.append(pose_to_axes(self.device, self.setup_pose, fk(plan.arm, q)))
+            der.append(velocity_to_axes(jacobian(plan.arm, q) @ dq))
+        return np.concatenate(pos), np.concatenate(der)
+
+    def _active(self, now: float) -> None:
+        """Active mode: the handles move along the crawl path, driven by the patient's pull.
+
+        Path admittance: the pull along the path tangent (less the forces at session start, the
+        arms' own weight, and a dead band) accelerates a virtual mass against a damping that
+        grows with the resistance level; the path keeps the arm inside its range of motion.
+        """
+        plan = self.plan
+        if plan is None or now < self.plan_t0:
+            return
+        dt = self.cfg.period_s
+        if self._force_tare is None:
+            self._force_tare = dict(self.force)
+        pos, der = self._crawl_at(self.active_s)
+        pull = 0.0
+        for i, side in enumerate(SIDES):
+            d = der[3 * i : 3 * i + 2]
+            norm = float(np.linalg.norm(d))
+            if norm > 1e-9:
+                fx = self.force[side][0] - self._force_tare[side][0]
+                fz = self.force[side][1] - self._force_tare[side][1]
+                pull += (fx * d[0] + fz * d[1]) / norm
+        band = self.cfg.active_dead_band_N
+        pull = math.copysign(max(abs(pull) - band, 0.0), pull)
+        if self._active_stopping:
+            pull = 0.0
+        damping = self.cfg.resistance_damping_Ns_per_level * (1.0 + self.hmi.resistance)
+        accel = (pull - damping * self.active_rate) / self.cfg.active_mass_kg
+        if self._active_stopping:
+            accel = min(accel, -self.cfg.approach_accel)
+        self.active_rate = min(max(self.active_rate + accel * dt, 0.0), 2.0)
+        end = plan.period_s * max(1, self.hmi.repetitions)
+        self.active_s = min(self.active_s + self.active_rate * dt, end)
+        pos, der = self._crawl_at(self.active_s)
+        vel = der * self.active_rate
+        self.motion = lambda t: (pos, vel)
+        self.motion_end = now if self.active_rate == 0.0 else math.inf
+        self.cycle_count = int(self.active_s // plan.period_s)
+        self.phase = (self.active_s % plan.period_s) / plan.period_s
+        if self.active_s >= end:
+            self.sm.event(Event.MOTION_DONE)
+
+    # ---------------------------------------------------------------------------- send
+    def _drive_command(self, d: DriveIn) -> int:
+        st = self.sm.state
+        if self._fault_reset_cycles > 0:
+            return int(DriveCommand.FAULT_RESET)
+        if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT, State.IDLE):
+            return int(DriveCommand.DISABLE_VOLTAGE)
+        if d.state == DriveState.SWITCH_ON_DISABLED:
+            return int(DriveCommand.SHUTDOWN)
+        return int(DriveCommand.ENABLE_OPERATION)
+
+    def _send(self, now: float) -> None:
+        ns = self.clock.now_ns
+        self._send_setpoints()
+        for name, values in (
+            ("Controller_State", self._state_values),
+            ("Controller_CommandReply", lambda: self.reply),
+            ("Controller_Telemetry", self._telemetry),
+            ("Controller_Heartbeat", self._heartbeat),
+            ("ProtocolVersion", self._version),
+            ("TailStepper_Command", self._stepper),
+            ("Setup_Command", self._setup_cmd),
+        ):
+            force = name == "Controller_CommandReply" and self._reply_due
+            if force or ns >= self._due.get(name, 0):
+                cycle = self.codec.spec(name).cycle_s or 0.1
+                self._due[name] = ns + to_ns(cycle) - self._cycle_ns // 2
+                self._safe_send(name, values())
+        self._reply_due = False
+        if self._fault_reset_cycles > 0:
+            self._fault_reset_cycles -= 1
+
+    def _safe_send(self, name: str, values: dict[str, float]) -> None:
+        try:
+            self.port.send(name, values)
+        except Exception as exc:  # an out-of-range value is a controller bug: log, keep going
+            log.error("controller: cannot send %s: %s", name, exc)
+            self.errors.append(f"{name}: {exc}")
+
+    def _send_setpoints(self) -> None:
+        meas = np.array([self.drives[a].position for a in SERVO_AXES])
+        pos = np.where(np.isfinite(self.setpoints), self.setpoints, meas)
+        for i, axis in enumerate(SERVO_AXES):
+            d = self.drives[axis]
+            cmd = self._drive_command(d)
+            p = pos[i] if math.isfinite(pos[i]) else 0.0
+            vff = self.setpoint_vel[i] if cmd == DriveCommand.ENABLE_OPERATION else 0.0
+            if cmd != DriveCommand.ENABLE_OPERATION:
+                p = d.position if math.isfinite(d.position) else p
+                self.setpoints[i] = math.nan  # re-enable bumpless, from the measured position
+            values = {"Command": cmd, "Position": p, "VelocityFF": vff, "TorqueLimit": 100}
+            self._safe_send(f"{AXIS_NODE[axis]}_Setpoint", self.codec.clip(
+                f"{AXIS_NODE[axis]}_Setpoint", values))  # fmt: skip
+
+    def _state_values(self) -> dict[str, float]:
+        return {
+            "State": int(self.sm.state),
+            "Mode": int(self.sm.mode),
+            "Phase": min(self.phase, 0.9997),
+            "CycleCount": self.cycle_count,
+            "FaultCode": int(self.sm.fault),
+        }
+
+    def _telemetry(self) -> dict[str, float]:
+        errs = []
+        for i in range(2):
+            e = 0.0
+            for j, axis in enumerate(SERVO_AXES[3 * i : 3 * i + 2]):
+                sp = self.setpoints[3 * i + j]
+                if math.isfinite(sp):
+                    e = max(e, abs(sp - self.drives[axis].position))
+            errs.append(e)
+        values = {
+            "TrackingErrorLeft": errs[0],
+            "TrackingErrorRight": errs[1],
+            "PeakForce": self.peak_force,
+        }
+        return self.codec.clip("Controller_Telemetry", values)
+
+    def _heartbeat(self) -> dict[str, float]:
+        major, minor, _ = self.codec.protocol_version
+        state = 5 if self.sm.state not in (State.BOOT,) else 0
+        return {"NodeState": state, "FaultCode": int(self.sm.fault) & 0xF,
+                "ProtocolMajor": major, "ProtocolMinor": minor}  # fmt: skip
+
+    def _version(self) -> dict[str, float]:
+        major, minor, patch = self.codec.protocol_version
+        return {"Major": major, "Minor": minor, "Patch": patch}
+
+    def _stepper(self) -> dict[str, float]:
+        st = self.sm.state
+        target = 0.0
+        if self.bend is not None and st is State.RUNNING:
+            ang, _ = self.bend.angle(np.array([self._now() - self.bend_t0]))
+            target = float(ang[0]) * (1 if self.hmi.bend_rad >= 0 else -1)
+        elif self._bend_return is not None:
+            start, t0, dur = self._bend_return
+            s, _, _ = quintic_step((self._now() - t0) / dur)
+            target = start * (1.0 - float(s))
+        else:
+            target = self.stepper_pos if st in (State.FAULT, State.ESTOP_LATCHED) else 0.0
+        self.bend_target = target
+        if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT):
+            cmd = StepperCommand.DISABLE
+        elif self._fault_reset_cycles > 0:
+            cmd = StepperCommand.FAULT_RESET
+        else:
+            cmd = StepperCommand.ENABLE
+        return self.codec.clip("TailStepper_Command", {"Command": int(cmd), "TargetAngle": target,
+                                                       "MaxVelocity": 10.0})  # fmt: skip
+
+    def _setup_cmd(self) -> dict[str, float]:
+        p = self.setup_pose
+        moving = self.sm.state in (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
+        cmd = SetupCommand.MOVE if moving else SetupCommand.STOP
+        if self._fault_reset_cycles > 0:
+            cmd = SetupCommand.FAULT_RESET
+        return {"Command": int(cmd), "BedLift": p.bed_lift, "SupportHeight": p.support_height,
+                "SupportForeAft": p.support_fore_aft}  # fmt: skip
+
+    # ---------------------------------------------------------------------------- cycle
+    def step(self) -> None:
+        """One control cycle at the clock's current time."""
+        now = self._now()
+        self._receive(now)
+        before = self.sm.state  # a STOP command starts its own ramp; monitor stops start here
+        self._monitor(now)
+        if self.sm.state is State.STOPPING and before is not State.STOPPING:
+            self._stop_pending = True
+        self._control(now)
+        self._send(now)
+        self.port.pump()
+
+    def run_realtime(self, duration_s: float | None = None) -> None:
+        """Standalone: one cycle per period on the wall clock until ``duration_s`` (or Ctrl-C)."""
+        period = self.cfg.period_s
+        start = time.monotonic()
+        base = self.clock.now_s
+        i = 0
+        while duration_s is None or i * period < duration_s:
+            self.clock.advance_to(base + (time.monotonic() - start))
+            self.step()
+            i += 1
+            lag = start + i * period - time.monotonic()
+            if lag > 0:
+                time.sleep(lag)
+
+
+def _axis_of(node: str) -> str:
+    return next(a for a, n in AXIS_NODE.items() if n == node)
+
+
+def make_clock() -> BenchClock:
+    return BenchClock()

@@ -1,0 +1,197 @@
+"""The bench rig: plant, emulated nodes (with the console), bus and firmware, on one clock.
+
+``BenchRig`` composes what a run needs and steps it: every ``node_step_s`` the node host polls
+the bus, lets the nodes act, steps the physics and sends the frames that are due; every control
+period the in-process reference controller (``firmware="reference"``) runs one cycle on its own
+connection to the same bus. With ``firmware="external"`` nothing of the bench plays the
+controller: the firmware under test sits on the bus (vcan, the remote bus, a real adapter) and
+the clock must be ``realtime``.
+
+Firmware implementations are picked by name from :data:`FIRMWARES` (``reference`` and the
+deliberately faulty variants of :mod:`bench.controller.faulty` that prove the oracles can fail).
+"""
+
+from __future__ import annotations
+
+import importlib
+import itertools
+import logging
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from bench.canbus import BenchClock, BusLoadMeter, CanPort, FaultInjector, Recorder, open_bus
+from bench.canbus.binding import Binding, load_binding
+from bench.canbus.clock import to_ns
+from bench.device import load_device
+from bench.device.model import Device
+from bench.errors import BenchError, BenchTimeout
+from bench.nodes.hmi import HmiNode
+from bench.nodes.host import NodeHost, default_nodes
+from bench.plant import make_plant
+from bench.plant.api import Plant
+
+log = logging.getLogger(__name__)
+
+#: firmware name -> (module, factory); the factory takes (port, device) and returns a controller
+FIRMWARES: dict[str, tuple[str, str]] = {
+    "reference": ("bench.controller.reference", "ReferenceController"),
+}
+CLOCKS = ("virtual", "realtime")
+_channels = itertools.count()
+
+
+def unique_virtual_channel(prefix: str = "bench") -> str:
+    """A virtual bus spec no other run in this process (or xdist worker) shares."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+    return f"virtual:{prefix}-{worker}-{os.getpid()}-{next(_channels)}"
+
+
+def firmware_names() -> list[str]:
+    from bench.controller import faulty
+
+    return ["reference", "external", *sorted(f"faulty:{n}" for n in faulty.FAULTS)]
+
+
+def make_firmware(name: str, port: CanPort, device: Device) -> Any:
+    """A controller for firmware ``name`` ("reference" or "faulty:KIND")."""
+    if name.startswith("faulty:"):
+        from bench.controller import faulty
+
+        return faulty.make(name.split(":", 1)[1], port, device)
+    if name not in FIRMWARES:
+        raise BenchError(f"unknown firmware '{name}' (firmwares: {', '.join(firmware_names())})")
+    module, attr = FIRMWARES[name]
+    return getattr(importlib.import_module(module), attr)(port, device)
+
+
+class BenchRig:
+    """Plant + node host + console + (optionally) the in-process firmware, stepped together."""
+
+    def __init__(
+        self,
+        device: Device | None = None,
+        *,
+        bus: str | None = None,
+        firmware: str = "reference",
+        clock: str = "virtual",
+        seed: int | None = 0,
+        log_path: str | Path | None = None,
+        node_step_s: float = 0.001,
+        binding: Binding | None = None,
+        plant: Plant | None = None,
+    ) -> None:
+        if clock not in CLOCKS:
+            raise BenchError(f"unknown clock '{clock}' (clocks: {', '.join(CLOCKS)})")
+        if firmware == "external" and clock != "realtime":
+            raise BenchError("an external firmware runs on the wall clock: use --clock realtime")
+        self.device = device or load_device()
+        self.bus_spec = bus or unique_virtual_channel()
+        self.firmware_name = firmware
+        self.clock_kind = clock
+        self.node_step_s = node_step_s
+        self.clock = BenchClock()
+        self.binding = binding or load_binding()
+        self._closed = False
+        self._opened: list[Any] = []
+        try:
+            self.plant = plant or make_plant("pybullet", self.device, seed=seed)
+            self._opened.append(self.plant)
+            self.injector = FaultInjector(self.binding.codec)
+            self.recorder = Recorder(log_path) if log_path is not None else None
+            self.meter = BusLoadMeter()
+            nodes = default_nodes(self.plant, self.binding)
+            self.hmi = HmiNode(self.plant, self.binding, self.device)
+            nodes.append(self.hmi)
+            self.host = NodeHost(
+                open_bus(self.bus_spec),
+                self.plant,
+                self.clock,
+                self.binding,
+                nodes=nodes,
+                injector=self.injector,
+                recorder=self.recorder,
+                meter=self.meter,
+            )
+            self._opened.append(self.host)
+            self.controller: Any = None
+            if firmware != "external":
+                port = CanPort(open_bus(self.bus_spec), self.binding.codec, self.clock,
+                               name="firmware")  # fmt: skip
+                self._opened.append(port)
+                self.controller = make_firmware(firmware, port, self.device)
+                self._control_ns = to_ns(self.controller.cfg.period_s)
+        except BaseException:
+            self.close()
+            raise
+        self._node_ns = to_ns(node_step_s)
+        self._wall0: float | None = None
+        self._sim0 = 0.0
+        self.observers: list[Callable[[BenchRig], None]] = []
+
+    # ---------------------------------------------------------------------------- stepping
+    @property
+    def now_s(self) -> float:
+        return self.clock.now_s
+
+    def step(self) -> None:
+        """One node step; the firmware's cycle when its period comes round."""
+        if self._wall0 is None:
+            self._wall0, self._sim0 = time.monotonic(), self.clock.now_s
+        self.host.step(self.node_step_s)
+        if self.controller is not None and self.clock.now_ns % self._control_ns == 0:
+            self.controller.step()
+        for obs in self.observers:
+            obs(self)
+        if self.clock_kind == "realtime":
+            lag = self._wall0 + (self.clock.now_s - self._sim0) - time.monotonic()
+            if lag > 0:
+                time.sleep(lag)
+
+    def run_for(self, seconds: float) -> None:
+        end = self.clock.now_ns + to_ns(seconds)
+        while self.clock.now_ns < end:
+            self.step()
+
+    def run_until(self, predicate: Callable[[], bool], timeout_s: float, what: str) -> float:
+        """Step until ``predicate()``; the time it took. BenchTimeout naming ``what`` otherwise."""
+        start = self.clock.now_s
+        end = self.clock.now_ns + to_ns(timeout_s)
+        while not predicate():
+            if self.clock.now_ns >= end:
+                raise BenchTimeout(f"{what}: not reached within {timeout_s:g} s")
+            self.step()
+        return self.clock.now_s - start
+
+    def send_hmi(self, command: int, **params: float) -> None:
+        """A console command, sent at once."""
+        self.hmi.command(command, **params)
+        self.host.send_now(self.hmi, "hmi.session")
+
+    # ---------------------------------------------------------------------------- lifetime
+    def close(self) -> None:
+        """Close bus connections, the log and the plant (idempotent; nothing recorded is lost)."""
+        if self._closed:
+            return
+        self._closed = True
+        for obj in reversed(self._opened):
+            try:
+                obj.close()
+            except Exception:  # closing must go on: the log and plant still need closing
+                log.exception("closing %r", obj)
+        if getattr(self, "recorder", None) is not None:
+            try:
+                self.recorder.close()  # type: ignore[union-attr]
+            except Exception:
+                log.exception("closing the CAN log")
+
+    def __enter__(self) -> BenchRig:
+        return self
+
+    def __exit__(
+        self, et: type[BaseException] | None, ev: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
