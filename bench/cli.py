@@ -97,6 +97,28 @@ PASSTHROUGH = {
 }
 
 
+def _cmd_firmware(args: argparse.Namespace) -> int:
+    """The reference controller standalone on a bus, on the wall clock, until Ctrl-C."""
+    from bench.canbus import BenchClock, CanPort, open_bus
+    from bench.canbus.binding import load_binding
+    from bench.device import load_device
+    from bench.rig import make_firmware
+
+    device = load_device(args.device, args.patient)
+    codec = load_binding(args.binding).codec
+    port = CanPort(open_bus(args.bus), codec, BenchClock(), name="firmware")
+    ctrl = make_firmware(args.firmware, port, device)
+    print(f"firmware {args.firmware} on {args.bus} (period {ctrl.cfg.period_s * 1000:g} ms)")
+    try:
+        ctrl.run_realtime(args.duration)
+    except KeyboardInterrupt:
+        print("firmware: interrupted")
+    finally:
+        port.close()
+    print(f"firmware: stopped in {ctrl.state.name} (fault {ctrl.sm.fault.name})")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bench", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -109,6 +131,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     for name, (_, text) in PASSTHROUGH.items():
         sub.add_parser(name, help=text, add_help=False)  # parsed by the module, see main()
+
+    p = sub.add_parser("firmware", help="run the reference controller on a bus (wall clock)")
+    p.add_argument("--bus", default="virtual", help="bus spec (virtual[:ch], socketcan:vcan0, ...)")
+    p.add_argument("--firmware", default="reference", help="reference, or faulty:KIND")
+    p.add_argument("--device", default=None, help="device YAML (default: the reference machine)")
+    p.add_argument("--patient", default=None, help="patient file or shipped patient name")
+    p.add_argument("--binding", default=None, help="protocol binding YAML (default: shipped)")
+    p.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
+    p.set_defaults(func=_cmd_firmware)
 
     p = sub.add_parser("device", help="load and summarise a device description")
     p.add_argument("--device", default=None, help="device YAML (default: the reference machine)")

@@ -455,10 +455,10 @@ class ReferenceController:
         if sm.state is State.BOOT:
             if all(n in self.heartbeat_t for n in NODES) and self.setup_meas is not None:
                 sm.event(Event.BOOT_DONE)
-            elif up > self.cfg.boot_timeout_s:
+            elif up > self.cfg.boot_timeout_s and not self._boot_warned:
                 missing = [n for n in NODES if n not in self.heartbeat_t]
-                log.error("controller: nodes silent at boot: %s", ", ".join(missing))
-                sm.fail(FaultCode.DRIVE_HEARTBEAT, controlled=False)
+                log.warning("controller: still booting, silent nodes: %s", ", ".join(missing))
+                self._boot_warned = True
             return
         if sm.state in (State.FAULT, State.ESTOP_LATCHED):
             return
@@ -520,6 +520,7 @@ class ReferenceController:
             self.setpoint_vel = np.zeros(6)  # hold where the last motion ended
 
     _stop_pending = False
+    _boot_warned = False
     _bend_return: tuple[float, float, float] | None = None
 
     def _setup_reached(self) -> bool:

@@ -16,7 +16,10 @@ import contextlib
 import logging
 import math
 import operator
+import os
+import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -293,7 +296,8 @@ class PybulletPlant:
         self._links: dict[str, tuple[int, int]] = {}
         joint_at: dict[str, tuple[int, int]] = {}
         for path in self._urdf_paths:
-            body = pb.loadURDF(str(path), useFixedBase=True, flags=flags, physicsClientId=c)
+            with _quiet_stdout():  # the URDF importer narrates every merged link on stdout
+                body = pb.loadURDF(str(path), useFixedBase=True, flags=flags, physicsClientId=c)
             if body < 0:
                 raise PlantError(f"{path}: PyBullet could not load the URDF")
             self._bodies.append(body)
@@ -347,6 +351,8 @@ class PybulletPlant:
         self._steps = 0
         self._estop = False
         self._disturb = np.zeros(self._n)
+        self._effort: dict[str, tuple[float, float]] = {}
+        self._effort_on = False
         self._base = self._c0.copy()
         # tau = lin . [q, qd, 1]: everything linear in the state, and the constant efforts
         self._lin = np.hstack([self._a, self._b, self._base[:, None]])
@@ -458,6 +464,8 @@ class PybulletPlant:
             f[tail] += step_ctrl(js[0], js[1])
             set_torques(b0, idx0, torque_mode, forces=f[:n0], physicsClientId=c)
             set_torques(b1, idx1, torque_mode, forces=f[n0:], physicsClientId=c)
+            if self._effort_on:
+                self._apply_effort()
             step_sim(physicsClientId=c)
             st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
             x = np.array([*map(pos_of, st), *map(vel_of, st), 1.0])
@@ -637,6 +645,28 @@ class PybulletPlant:
         self._base = self._c0 + self._disturb
         self._lin[:, -1] = self._base
 
+    def set_patient_effort(self, side: str, fx_N: float, fz_N: float) -> None:
+        """Simulation only: the patient pulls the grip with (fx, fz) N in the machine frame (the
+        handle's force sensor reads it); (0, 0) stops. Non-finite values are ignored, huge ones
+        bounded like :meth:`set_disturbance`."""
+        if side not in SIDES:
+            raise PlantError(f"unknown side '{side}' (sides: {', '.join(SIDES)})")
+        bound = self._disturbance_limit
+        fx, fz = (min(max(float(v), -bound), bound) if math.isfinite(v) else 0.0
+                  for v in (fx_N, fz_N))  # fmt: skip
+        if fx == 0.0 and fz == 0.0:
+            self._effort.pop(side, None)
+        else:
+            self._effort[side] = (fx, fz)
+        self._effort_on = bool(self._effort)
+
+    def _apply_effort(self) -> None:
+        c = self._client
+        for side, (fx, fz) in self._effort.items():
+            body, link = self._links[f"{side}_grip"]
+            pos = pb.getLinkState(body, link, physicsClientId=c)[0]
+            pb.applyExternalForce(body, link, (fx, 0.0, fz), pos, pb.WORLD_FRAME, physicsClientId=c)
+
     def ground_truth(self) -> GroundTruth:
         """The simulator's truth (not a sensor reading): for checks and reports only."""
         self._check_open()
@@ -721,6 +751,25 @@ def _coupled_handle(side: str, coupling: str) -> str:
     if coupling == "contralateral":
         return f"{'right' if side == 'left' else 'left'}_handle_x"
     return f"{side}_handle_x"
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence what C code writes to file descriptor 1 (pybullet's loaders print there)."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield  # no real stdout (captured in memory): nothing to silence
+        return
+    sys.stdout.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
 
 
 def _wrap(angle: float, lower: float) -> float:
