@@ -756,13 +756,14 @@ def _coupled_handle(side: str, coupling: str) -> str:
 @contextlib.contextmanager
 def _quiet_stdout() -> Iterator[None]:
     """Silence what C code writes to file descriptor 1 (pybullet's loaders print there)."""
+    fd = 1  # the process's stdout, whatever sys.stdout has been replaced with
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()
     try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):
-        yield  # no real stdout (captured in memory): nothing to silence
+        saved = os.dup(fd)
+    except OSError:
+        yield  # no stdout at all: nothing to silence
         return
-    sys.stdout.flush()
-    saved = os.dup(fd)
     try:
         with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), fd)
