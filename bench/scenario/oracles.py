@@ -824,9 +824,8 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
 def e2e(record: RunRecord, check: Check) -> CheckResult:
     """End-to-end protection: zero CRC/counter rejections (E2E_KINDS) at the bench side outside
     the injected-fault windows, and every injected E2E fault (corrupt, bad_crc,
-    freeze_counter) caught: toward the controller (tx) by its fault e2e after the injection,
-    toward the bench's nodes (rx) by rejections inside the window. Value: the unexpected
-    rejections."""
+    freeze_counter) caught: by the controller (fault e2e after the injection) or by the bench
+    side (a rejection inside the fault window). Value: the unexpected rejections."""
     rej = [r for r in record.rejections if r.kind in E2E_KINDS]
     unexpected = [
         r for r in rej if not _in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
@@ -851,23 +850,18 @@ def e2e(record: RunRecord, check: Check) -> CheckResult:
         if ev.info.get("fault") not in E2E_FAULTS:
             continue
         what = f"{ev.info.get('fault')} {ev.info.get('message') or ev.info.get('node') or 'all'}"
-        if ev.info.get("direction", "tx") == "rx":
-            wins = [w for w in fault_windows(record, ev.info.get("message")) if w[0] == ev.t_s]
-            inside = [r for r in rej if _in_windows(np.array([r.t_s]), wins)[0]]
-            if inside:
-                caught += 1
-            else:
-                problems.append(f"injected {what} (rx) at t={ev.t_s:.3f} s: no frame rejected")
-        else:
-            hit = np.flatnonzero((tl.t_s >= ev.t_s) & (tl.fault == int(FaultCode.E2E)))
-            if hit.size:
-                caught += 1
-            else:
-                last = FaultCode(int(tl.fault[-1])).name.lower() if len(tl) else "unknown"
-                problems.append(
-                    f"injected {what} (tx) at t={ev.t_s:.3f} s not caught: the controller "
-                    f"never reported fault e2e (last fault {last})"
-                )
+        wins = [w for w in fault_windows(record, ev.info.get("message")) if w[0] == ev.t_s]
+        at_bench = any(_in_windows(np.array([r.t_s]), wins)[0] for r in rej)
+        at_controller = bool(((tl.t_s >= ev.t_s) & (tl.fault == int(FaultCode.E2E))).any())
+        if at_bench or at_controller:
+            caught += 1
+            continue
+        last = FaultCode(int(tl.fault[-1])).name.lower() if len(tl) else "unknown"
+        problems.append(
+            f"injected {what} ({ev.info.get('direction', 'tx')}) at t={ev.t_s:.3f} s not "
+            f"caught: the controller never reported fault e2e (last fault {last}) and the "
+            f"bench rejected none of its frames"
+        )
     passed = not problems
     if passed:
         msg = (

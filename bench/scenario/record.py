@@ -240,6 +240,25 @@ class RunRecord:
     def events_of(self, *kinds: str) -> list[Event]:
         return [e for e in self.events if e.kind in kinds]
 
+    def timeseries(self) -> Any:
+        """The :class:`bench.report.Timeseries` for the report's plots (NaN: no prediction)."""
+        from bench.kinematics import fk
+        from bench.report import SideSeries, Timeseries
+
+        sides = {}
+        for name, s in self.sides.items():
+            pred = np.where(s.predicted[:, None], s.q_pred_rad, np.nan)
+            with np.errstate(invalid="ignore"):
+                hp = fk(self.arm, np.nan_to_num(pred))[:, :2]
+            hp[~s.predicted] = np.nan
+            sides[name] = SideSeries(
+                joints_predicted_rad=pred,
+                joints_measured_rad=s.q_meas_rad,
+                handle_predicted_m=hp,
+                handle_measured_m=s.handle_pose[:, :2].copy(),
+            )
+        return Timeseries(self.t_s, sides)
+
     # -- files ---------------------------------------------------------------------------
     def save(self, path: str | Path) -> tuple[Path, Path]:
         """Write ``path`` with suffixes .npz (arrays) and .json (the rest); returns both."""
@@ -394,6 +413,26 @@ class SideSample:
     handle_speed_m_s: float | None = None
     drives_enabled: bool = True
     q_pred_rad: Sequence[float] | None = None
+
+    @classmethod
+    def from_truth(
+        cls,
+        arm: Any,
+        *,
+        handle_force_N: float = 0.0,
+        handle_speed_m_s: float | None = None,
+        drives_enabled: bool = True,
+        q_pred_rad: Sequence[float] | None = None,
+    ) -> SideSample:
+        """From a :class:`bench.plant.truth.ArmTruth` (``ground_truth.arms[side]``)."""
+        return cls(
+            q_meas_rad=tuple(arm.q_rad),
+            handle_pose=tuple(arm.handle_pose),
+            handle_force_N=handle_force_N,
+            handle_speed_m_s=handle_speed_m_s,
+            drives_enabled=drives_enabled,
+            q_pred_rad=q_pred_rad,
+        )
 
 
 @dataclass(frozen=True)

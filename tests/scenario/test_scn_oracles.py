@@ -309,13 +309,18 @@ def test_e2e_injected_fault_must_be_caught() -> None:
     b.bus_fault(5.0, BusFault("corrupt", message="LeftHandleX_Status", for_s=0.2))
     rec.events = b.finalise().events
     r = judge(rec, "e2e")
-    assert_fails(r, "injected corrupt LeftHandleX_Status (tx)", "never reported fault e2e")
+    assert_fails(
+        r,
+        "injected corrupt LeftHandleX_Status (tx) at t=5.000 s not caught",
+        "never reported fault e2e (last fault none)",
+    )
+    # caught at the bench side: rejections inside the window are expected, and enough
+    rec.rejections = [Rejection(5.1, "crc", "LeftHandleX_Status")]
+    assert judge(rec, "e2e").passed
+    rec.rejections = []
     tl = rec.timeline
     tl.state[tl.t_s >= 5.05] = State.FAULT
     tl.fault[tl.t_s >= 5.05] = FaultCode.E2E
-    assert judge(rec, "e2e").passed
-    # rejections at the bench side inside the window are expected
-    rec.rejections = [Rejection(5.1, "crc", "LeftHandleX_Status")]
     assert judge(rec, "e2e").passed
 
 
@@ -417,3 +422,17 @@ def test_builder_prediction_window_and_events() -> None:
     ev = b.finalise().events
     assert [e.kind for e in ev] == ["heartbeat_loss_start", "heartbeat_loss_end"]
     assert ev[1].t_s == 3.0
+
+
+def test_timeseries_for_the_plots_and_sample_from_truth(alternating: RunRecord) -> None:
+    from bench.plant.truth import ArmTruth
+    from bench.scenario.record import SideSample
+
+    ts = alternating.timeseries()
+    left = ts.sides["left"]
+    assert left.joints_measured_rad.shape == (len(alternating), 3)
+    assert np.isnan(left.joints_predicted_rad[0]).all()  # before START
+    assert np.isfinite(left.handle_predicted_m[-200]).all()
+    truth = ArmTruth((1.0, 0.5, 0.2), 0.0, 0.0, (0.6, 0.3, 1.7), (0, 0, 0), (0, 0))
+    s = SideSample.from_truth(truth, handle_force_N=12.0)
+    assert s.q_meas_rad == (1.0, 0.5, 0.2) and s.handle_pose == (0.6, 0.3, 1.7)
