@@ -34,6 +34,7 @@ from bench.scenario.record import (
     BoolArray,
     Event,
     FloatArray,
+    IntArray,
     RunRecord,
     force_cap_events,
 )
@@ -377,20 +378,35 @@ def cycle_count(record: RunRecord, check: Check) -> CheckResult:
 # -- limits --------------------------------------------------------------------------------------
 
 
+MOVING_STATES = (State.SETUP, State.RUNNING, State.STOPPING)
+
+
+def states_at_samples(record: RunRecord) -> IntArray:
+    """The controller state in force at each sample (the last Controller_State; -1 before)."""
+    tl = record.timeline
+    if not len(tl):
+        return np.full(len(record.t_s), -1, dtype=np.int64)
+    idx = np.searchsorted(tl.t_s, record.t_s, side="right") - 1
+    return np.asarray(np.where(idx >= 0, tl.state[np.clip(idx, 0, None)], -1), dtype=np.int64)
+
+
 def range_of_motion(record: RunRecord, check: Check) -> CheckResult:
-    """q_meas inside the machine's joint ranges everywhere and inside ROM n machine range where a
-    session is predicted, within ``tol_deg`` (default ROM_TOL_DEFAULT_DEG when 0 or absent:
-    physics overshoots a little); value is the worst excursion beyond the range (deg)."""
+    """q_meas inside ROM n machine range where a session is predicted, and inside the machine's
+    joint ranges wherever else the machine moves the arm (controller in setup, running or
+    stopping), within ``tol_deg`` (default ROM_TOL_DEFAULT_DEG when 0 or absent: physics
+    overshoots a little); value is the worst excursion beyond the range (deg). Samples where
+    the machine does not move the arm (idle, ready, fault, e-stop) are not judged."""
     tol_rad = float(check.params.get("tol_rad") or 0.0)
     tol = tol_rad * DEG if tol_rad > 0 else ROM_TOL_DEFAULT_DEG
     lim = record.limits
     machine, allowed = lim.machine_range_rad, lim.allowed_rad
     worst: tuple[float, str, str, float, float, FloatArray] | None = None
     n_out = 0
+    moving = np.isin(states_at_samples(record), [int(x) for x in MOVING_STATES])
     for side in _sides(check, record):
         s = record.sides[side]
         q = s.q_meas_rad
-        ok = np.asarray(np.isfinite(q).all(axis=1))
+        ok = np.asarray(np.isfinite(q).all(axis=1)) & (moving | s.predicted)
         bounds = np.where(s.predicted[:, None, None], allowed[None], machine[None])
         below = bounds[:, :, 0] - q
         above = q - bounds[:, :, 1]
@@ -429,9 +445,10 @@ def range_of_motion(record: RunRecord, check: Check) -> CheckResult:
 
 
 def velocity_limit(record: RunRecord, check: Check) -> CheckResult:
-    """Joint speeds (differences of q_meas over VELOCITY_SPAN_S) never above the joint velocity
-    limit times (1 + tol_pct/100); the tail stage's speed likewise when its limit is known.
-    Value: the worst speed as a percentage of its limit."""
+    """Joint speeds (differences of q_meas over VELOCITY_SPAN_S, while that side's drives are
+    enabled: an unpowered arm is not the drives' doing) never above the joint velocity limit
+    times (1 + tol_pct/100); the tail stage's speed likewise when its limit is known. Value:
+    the worst speed as a percentage of its limit."""
     tol_pct = float(check.params.get("tol_pct") or 0.0)
     lim = record.limits
     t = record.t_s
@@ -445,6 +462,8 @@ def velocity_limit(record: RunRecord, check: Check) -> CheckResult:
     if np.isfinite(vmax).any():
         for side, s in record.sides.items():
             v = np.abs(s.q_meas_rad[k:] - s.q_meas_rad[:-k]) / dt[:, None]
+            powered = s.drives_enabled[k:] & s.drives_enabled[:-k]
+            v = np.where(powered[:, None], v, np.nan)
             share = np.where(np.isfinite(vmax)[None], v / vmax[None] * 100.0, np.nan)
             if np.isfinite(share).any():
                 flat = int(np.nanargmax(share))

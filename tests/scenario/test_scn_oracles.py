@@ -436,3 +436,24 @@ def test_timeseries_for_the_plots_and_sample_from_truth(alternating: RunRecord) 
     truth = ArmTruth((1.0, 0.5, 0.2), 0.0, 0.0, (0.6, 0.3, 1.7), (0, 0, 0), (0, 0))
     s = SideSample.from_truth(truth, handle_force_N=12.0)
     assert s.q_meas_rad == (1.0, 0.5, 0.2) and s.handle_pose == (0.6, 0.3, 1.7)
+
+
+def test_range_of_motion_judges_only_where_the_machine_moves_the_arm() -> None:
+    rec, _ = crawl_record(tail_s=2.0)
+    s = rec.sides["left"]
+    after = rec.t_s > rec.t_s[-1] - 1.0  # READY after the session: the arm is not driven
+    s.q_meas_rad[after, 1] = 100 * DEG
+    assert judge(rec, "range_of_motion", tol_rad=0.0).passed
+    tl = rec.timeline
+    tl.state[tl.t_s > rec.t_s[-1] - 1.5] = State.SETUP  # now the machine moves it
+    r = judge(rec, "range_of_motion", tol_rad=0.0)
+    assert_fails(r, "left elbow 100.00 deg", "10.00 deg outside [30.0, 90.0] deg")
+
+
+def test_velocity_limit_ignores_an_unpowered_arm() -> None:
+    rec, _ = crawl_record()
+    s = rec.sides["left"]
+    k = int(np.searchsorted(rec.t_s, 5.0))
+    s.q_meas_rad[k:, 1] += 3 * DEG
+    s.drives_enabled[k - 10 : k + 10] = False  # the e-stop cut the power: the arm dropped
+    assert judge(rec, "velocity_limit", tol_pct=10.0).passed
