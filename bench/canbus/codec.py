@@ -34,6 +34,7 @@ from bench.canbus.errors import (
     UnknownFrameError,
     UnknownSignalError,
 )
+from bench.canbus.layout import MessageLayout, layout_of
 from bench.errors import BusError
 
 log = logging.getLogger(__name__)
@@ -94,6 +95,10 @@ class MessageSpec:
     crc_byte: int | None
     comment: str
     dbc: DbcMessage
+    #: the fast path (None: cantools encodes and decodes this message)
+    layout: MessageLayout | None = None
+    #: (signal, lowest, highest) accepted on receive, in DBC order (half a step of tolerance)
+    rx_bounds: tuple[tuple[str, float, float], ...] = ()
 
     @property
     def protected(self) -> bool:
@@ -163,6 +168,50 @@ class Codec:
         Signals not given are sent as 0 clipped into their range; a counter or CRC value in
         ``values`` is ignored (the counter comes from ``counter``, the CRC is computed).
         """
+        spec = self._by_name.get(name) or self.spec(name)
+        lay = spec.layout
+        if lay is None:
+            return self.encode_cantools(name, values, counter)
+        word = lay.default_word
+        crc_name, counter_name = spec.crc, spec.counter
+        by_name = lay.by_name
+        if counter_name is not None:
+            sl = by_name[counter_name]
+            raw = sl.raw((counter or 0) % COUNTER_MODULO)
+            if not sl.raw_min <= raw <= sl.raw_max:
+                return self.encode_cantools(name, values, counter)
+            word = (word & ~(sl.mask << sl.start)) | ((raw & sl.mask) << sl.start)
+        signals = spec.signals
+        for sig_name, value in values.items():
+            sig = signals.get(sig_name)
+            if sig is None:
+                raise UnknownSignalError(
+                    f"no such signal (signals: {', '.join(spec.signals)})", name, sig_name
+                )
+            if sig_name in (crc_name, counter_name):
+                continue
+            v = float(value)
+            if not math.isfinite(v) or not (sig.minimum <= v <= sig.maximum):
+                raise RangeError(
+                    f"value {value!r} out of range [{sig.minimum}, {sig.maximum}]"
+                    f"{' ' + sig.unit if sig.unit else ''}",
+                    name,
+                    sig_name,
+                )
+            sl = by_name[sig_name]
+            raw = sl.raw(v)
+            if not sl.raw_min <= raw <= sl.raw_max:  # cantools decides what happens to it
+                return self.encode_cantools(name, values, counter)
+            word = (word & ~(sl.mask << sl.start)) | ((raw & sl.mask) << sl.start)
+        payload = bytearray(word.to_bytes(lay.length, "little"))
+        if spec.crc_byte is not None:
+            payload[spec.crc_byte] = e2e_crc(spec.frame_id, payload, spec.crc_byte)
+        return bytes(payload)
+
+    def encode_cantools(
+        self, name: str, values: Mapping[str, float], counter: int | None = None
+    ) -> bytes:
+        """:meth:`encode` through cantools (the slow path, and the reference for the fast one)."""
         spec = self.spec(name)
         data: dict[str, float] = {}
         for sig_name, sig in spec.signals.items():
@@ -176,15 +225,19 @@ class Codec:
         for sig_name, value in values.items():
             sig = spec.signals.get(sig_name)  # type: ignore[assignment]
             if sig is None:
-                raise UnknownSignalError(f"no such signal (signals: {', '.join(spec.signals)})",
-                                         name, sig_name)
+                raise UnknownSignalError(
+                    f"no such signal (signals: {', '.join(spec.signals)})", name, sig_name
+                )
             if sig_name in (spec.crc, spec.counter):
                 continue
             v = float(value)
             if not math.isfinite(v) or not (sig.minimum <= v <= sig.maximum):
                 raise RangeError(
                     f"value {value!r} out of range [{sig.minimum}, {sig.maximum}]"
-                    f"{' ' + sig.unit if sig.unit else ''}", name, sig_name)
+                    f"{' ' + sig.unit if sig.unit else ''}",
+                    name,
+                    sig_name,
+                )
             data[sig_name] = v
         try:
             payload = bytearray(spec.dbc.encode(data, scaling=True, padding=False, strict=False))
@@ -202,7 +255,7 @@ class Codec:
         timestamp: float = 0.0,
     ) -> can.Message:
         """A ready-to-send :class:`can.Message` of ``name``."""
-        spec = self.spec(name)
+        spec = self._by_name.get(name) or self.spec(name)
         return can.Message(
             arbitration_id=spec.frame_id,
             data=self.encode(name, values, counter),
@@ -229,6 +282,13 @@ class Codec:
         ``frame`` is the frame id or the message name. The rolling counter is returned, not
         checked: that takes receiver state (:class:`E2EState`).
         """
+        return self._decode(frame, data, fast=True)
+
+    def decode_cantools(self, frame: int | str, data: bytes | bytearray) -> Decoded:
+        """:meth:`decode` through cantools (the slow path, and the reference for the fast one)."""
+        return self._decode(frame, data, fast=False)
+
+    def _decode(self, frame: int | str, data: bytes | bytearray, fast: bool) -> Decoded:
         frame_id = self.spec(frame).frame_id if isinstance(frame, str) else frame
         spec = self._by_id.get(frame_id)
         if spec is None:
@@ -240,19 +300,23 @@ class Codec:
             got = data[spec.crc_byte]
             if want != got:
                 raise CrcError(f"CRC 0x{got:02X}, expected 0x{want:02X}", spec.name, spec.crc)
-        try:
-            values: dict[str, float] = spec.dbc.decode(
-                bytes(data), decode_choices=False, scaling=True
-            )  # type: ignore[assignment]
-        except Exception as exc:
-            raise CodecError(f"cannot decode: {exc}", spec.name) from exc
-        for sig_name, v in values.items():
-            sig = spec.signals[sig_name]
-            tol = 0.5 * abs(sig.scale)
-            if not (sig.minimum - tol <= v <= sig.maximum + tol):
+        lay = spec.layout
+        if fast and lay is not None:
+            values = lay.unpack(data)
+        else:
+            try:
+                values = spec.dbc.decode(bytes(data), decode_choices=False, scaling=True)  # type: ignore[assignment]
+            except Exception as exc:
+                raise CodecError(f"cannot decode: {exc}", spec.name) from exc
+        for sig_name, lo, hi in spec.rx_bounds:
+            v = values[sig_name]
+            if not (lo <= v <= hi):
+                sig = spec.signals[sig_name]
                 raise RangeError(
                     f"received value {v!r} out of range [{sig.minimum}, {sig.maximum}]",
-                    spec.name, sig_name)
+                    spec.name,
+                    sig_name,
+                )
         counter = int(values[spec.counter]) if spec.counter is not None else None
         return Decoded(spec.name, values, counter)
 
@@ -283,12 +347,14 @@ class E2EState:
         if last is None:
             return
         if counter == last:
-            raise CounterError(f"counter {counter} repeated (stale frame)", name,
-                               "counter_repeated")
+            raise CounterError(
+                f"counter {counter} repeated (stale frame)", name, "counter_repeated"
+            )
         want = (last + 1) % COUNTER_MODULO
         if counter != want:
-            raise CounterError(f"counter {counter} skipped, expected {want}", name,
-                               "counter_skipped")
+            raise CounterError(
+                f"counter {counter} skipped, expected {want}", name, "counter_skipped"
+            )
 
     def seen_bad(self, name: str) -> None:
         """A frame of ``name`` arrived but failed another check (CRC, range, DLC).
@@ -335,7 +401,11 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         lo = s.minimum if s.minimum is not None else _raw_limit(s, low=True)
         hi = s.maximum if s.maximum is not None else _raw_limit(s, low=False)
         signals[s.name] = SignalSpec(
-            s.name, float(lo), float(hi), float(s.scale), s.unit or "",
+            s.name,
+            float(lo),
+            float(hi),
+            float(s.scale),
+            s.unit or "",
             {int(k): str(v) for k, v in s.choices.items()} if s.choices else None,
         )
     crc_byte = None
@@ -349,6 +419,14 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         if sig.length != 4 or sig.is_signed:
             raise CodecError("counter signal must be 4 bits unsigned", m.name, counter)
     cycle = m.cycle_time
+    defaults: dict[str, float] = {n: sig.default() for n, sig in signals.items()}
+    for n in (crc, counter):
+        if n is not None:
+            defaults[n] = 0
+    bounds = tuple(
+        (n, sig.minimum - 0.5 * abs(sig.scale), sig.maximum + 0.5 * abs(sig.scale))
+        for n, sig in signals.items()
+    )
     return MessageSpec(
         name=m.name,
         frame_id=m.frame_id,
@@ -362,6 +440,8 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         crc_byte=crc_byte,
         comment=str(m.comment or ""),
         dbc=m,
+        layout=layout_of(m, defaults),
+        rx_bounds=bounds,
     )
 
 
