@@ -108,6 +108,8 @@ def _cmd_firmware(args: argparse.Namespace) -> int:
     codec = load_binding(args.binding).codec
     port = CanPort(open_bus(args.bus), codec, BenchClock(), name="firmware")
     ctrl = make_firmware(args.firmware, port, device)
+    if args.status_timeout_ms is not None:
+        ctrl.cfg.status_timeout_s = args.status_timeout_ms / 1000.0
     print(f"firmware {args.firmware} on {args.bus} (period {ctrl.cfg.period_s * 1000:g} ms)")
     try:
         ctrl.run_realtime(args.duration)
@@ -139,6 +141,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--patient", default=None, help="patient file or shipped patient name")
     p.add_argument("--binding", default=None, help="protocol binding YAML (default: shipped)")
     p.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
+    p.add_argument(
+        "--status-timeout-ms",
+        type=float,
+        default=None,
+        help="drive status deadline (default 50 ms; raise it on a heavily loaded host)",
+    )
     p.set_defaults(func=_cmd_firmware)
 
     p = sub.add_parser("device", help="load and summarise a device description")

@@ -29,6 +29,7 @@ from bench.canbus.clock import to_ns
 from bench.device import load_device
 from bench.device.model import Device
 from bench.errors import BenchError, BenchTimeout
+from bench.nodes.base import NodeConfig
 from bench.nodes.hmi import HmiNode
 from bench.nodes.host import NodeHost, default_nodes
 from bench.plant import make_plant
@@ -83,6 +84,7 @@ class BenchRig:
         node_step_s: float = 0.001,
         binding: Binding | None = None,
         plant: Plant | None = None,
+        node_config: NodeConfig | None = None,
     ) -> None:
         if clock not in CLOCKS:
             raise BenchError(f"unknown clock '{clock}' (clocks: {', '.join(CLOCKS)})")
@@ -103,7 +105,7 @@ class BenchRig:
             self.injector = FaultInjector(self.binding.codec)
             self.recorder = Recorder(log_path) if log_path is not None else None
             self.meter = BusLoadMeter()
-            nodes = default_nodes(self.plant, self.binding)
+            nodes = default_nodes(self.plant, self.binding, node_config)
             self.hmi = HmiNode(self.plant, self.binding, self.device)
             nodes.append(self.hmi)
             self.host = NodeHost(

@@ -496,17 +496,23 @@ class ReferenceController:
             sm.event(Event.SETUP_DONE)
         if st in (State.RUNNING, State.STOPPING) and sm.mode is Mode.ACTIVE:
             self._active(now)
+        crawling = self.plan is not None and now >= self.plan_t0 and sm.mode is not Mode.ACTIVE
+        if crawling and st in (State.RUNNING, State.STOPPING):
+            assert self.plan is not None
+            tau = float(self.plan.wave_time(now - self.plan_t0)[0])
+            self.cycle_count = int(tau // self.plan.period_s + 1e-9)
+            self.phase = (tau / self.plan.period_s) % 1.0
         if st is State.RUNNING:
             if self.bend is not None and now - self.bend_t0 >= self.bend.duration_s:
+                self.cycle_count = self.bend.repetitions
                 sm.event(Event.MOTION_DONE)
-            elif self.plan is not None and now >= self.plan_t0:
-                tau = float(self.plan.wave_time(now - self.plan_t0)[0])
-                self.cycle_count = int(tau // self.plan.period_s)
-                self.phase = (tau % self.plan.period_s) / self.plan.period_s
-                natural_end = self.plan.stop_time_s <= now - self.plan_t0
-                if self.sm.mode is not Mode.ACTIVE and natural_end:
-                    sm.event(Event.MOTION_DONE)
+            elif crawling and self.plan is not None and self.plan.stop_time_s <= now - self.plan_t0:
+                sm.event(Event.MOTION_DONE)
         if sm.state is State.STOPPING and self._still(now):
+            if crawling and self.plan is not None:  # the cycles the stop ramp completed
+                tau = float(self.plan.wave_time(self.plan.duration_s)[0])
+                self.cycle_count = int(tau // self.plan.period_s + 1e-9)
+                self.phase = (tau / self.plan.period_s) % 1.0
             sm.event(Event.STILL)
             if sm.state is State.READY:
                 self.motion = None

@@ -90,8 +90,9 @@ def _crawl_errors(rig: BenchRig, trace: Trace, alternating: bool) -> tuple[float
     return err, phase
 
 
-@pytest.mark.parametrize(("mode", "expected_phase"), [(Mode.PASSIVE_SYNC, 0.0),
-                                                       (Mode.PASSIVE_ALTERNATING, 180.0)])  # fmt: skip
+@pytest.mark.parametrize(
+    ("mode", "expected_phase"), [(Mode.PASSIVE_SYNC, 0.0), (Mode.PASSIVE_ALTERNATING, 180.0)]
+)
 def test_passive_crawl_follows_the_prediction(mode: Mode, expected_phase: float) -> None:
     trace = Trace()
     with BenchRig() as rig:
@@ -99,13 +100,15 @@ def test_passive_crawl_follows_the_prediction(mode: Mode, expected_phase: float)
         rig.observers.append(_recorder(trace))
         _start(rig, mode, speed_percent=SPEED_PERCENT, repetitions=1)
         ctrl = rig.controller
+        view = rig.hmi.view  # what the console sees on the bus
         rig.run_until(lambda: ctrl.state is State.READY, 40.0, "session end")
+        rig.run_until(lambda: view.state == State.READY, 0.1, "READY on the bus")
         err, phase = _crawl_errors(rig, trace, mode is Mode.PASSIVE_ALTERNATING)
         print(f"\n{mode.name}: max joint error {err:.3f} deg, phase {phase:.2f} deg")
         assert err <= 1.0
         assert abs(phase - expected_phase) <= 2.0
         assert ctrl.sm.fault is FaultCode.NONE
-        assert rig.hmi.view.cycle_count == 1 or ctrl.cycle_count >= 0
+        assert rig.hmi.view.cycle_count == 1, "one repetition, reported on Controller_State"
 
 
 def test_lateral_bend_reaches_its_targets() -> None:
