@@ -1,8 +1,9 @@
 """Open a python-can bus from one spec string.
 
 =================================  ============================================================
-``virtual`` / ``virtual:NAME``     in-process bus (python-can ``virtual``); frames keep the
-                                   sender's timestamp, so bench time survives the trip
+``virtual`` / ``virtual:NAME``     in-process bus (python-can ``virtual``, with cheaper copies:
+                                   :mod:`bench.canbus.virtual`); frames keep the sender's
+                                   timestamp, so bench time survives the trip
 ``socketcan:vcan0``                Linux SocketCAN; see :mod:`bench.canbus.vcan` to bring vcan0 up
 ``remote:ws://127.0.0.1:PORT``     python-can-remote client: the cross-process bus (start the
                                    server with :func:`bench.canbus.remote.start_server`)
@@ -60,8 +61,10 @@ def parse_spec(spec: str) -> BusSpec:
 
 
 def _open_virtual(s: BusSpec, **kw: Any) -> can.BusABC:
+    from bench.canbus.virtual import FastVirtualBus  # python-can's VirtualBus, cheaper copies
+
     kw.setdefault("preserve_timestamps", True)
-    return can.Bus(interface="virtual", channel=s.channel or DEFAULT_VIRTUAL_CHANNEL, **kw)
+    return FastVirtualBus(channel=s.channel or DEFAULT_VIRTUAL_CHANNEL, **kw)
 
 
 def _open_socketcan(s: BusSpec, **kw: Any) -> can.BusABC:
