@@ -259,9 +259,18 @@ def full_speed_mask(record: RunRecord) -> BoolArray:
     return mask
 
 
+#: period / phase: harmonics fitted with the fundamental. 1: a pure sine. More harmonics make
+#: the fit ill-conditioned over the less-than-one-period windows of a one-repetition session.
+HARMONICS = 1
+
+
 def _sine_fit(t: FloatArray, x: FloatArray, omega: float) -> tuple[complex, float]:
-    """Least squares x = a + Re(z e^{i omega t}): (z, residual rms)."""
-    a = np.column_stack((np.ones_like(t), np.cos(omega * t), np.sin(omega * t)))
+    """Least squares x = a + sum_h Re(z_h e^{i h omega t}), h = 1..HARMONICS:
+    (z_1, residual rms)."""
+    cols = [np.ones_like(t)]
+    for h in range(1, HARMONICS + 1):
+        cols += [np.cos(h * omega * t), np.sin(h * omega * t)]
+    a = np.column_stack(cols)
     coef, *_ = np.linalg.lstsq(a, x, rcond=None)
     res = x - a @ coef
     return complex(coef[1], -coef[2]), float(np.sqrt(np.mean(res * res)))
@@ -305,8 +314,9 @@ def _shoulder_window(record: RunRecord) -> tuple[FloatArray, dict[str, FloatArra
 
 def period(record: RunRecord, check: Check) -> CheckResult:
     """Period (s) of the measured shoulder angle (left side, else the first) over the full-speed
-    part, by a least-squares sinusoid fit between half and twice the expected period; value is
-    |measured - expected|."""
+    part, by a least-squares sinusoid fit (HARMONICS) between half and twice the expected
+    period; value is |measured - expected|. A swing far from a sine (a wrong joint mapping)
+    over less than one period biases it: such a run fails here too."""
     expected, tol = float(check.params["expected_s"]), float(check.params["tol_s"])
     win = _shoulder_window(record)
     if win is None:
@@ -691,6 +701,8 @@ def reaction(record: RunRecord, check: Check) -> CheckResult:
             delay_ms = (t[-1] - ev.t_s) * 1e3
             how = "no stop"
         desc = f"{how} {delay_ms:.0f} ms after {ev.kind} at t={ev.t_s:.3f} s"
+        if not how.startswith("controller"):
+            desc += _controller_change(record, ev.t_s)
         extra = ""
         if delay_ms > limit_ms and math.isfinite(t_react):
             extra = _meanwhile(record, ev.t_s, t_react)
@@ -703,6 +715,20 @@ def reaction(record: RunRecord, check: Check) -> CheckResult:
     if failed:
         msg = f"reaction.{event}: {failed}"
     return _result(check, worst[0], limit_ms, "ms", passed, msg)
+
+
+def _controller_change(record: RunRecord, t_s: float) -> str:
+    """`` (controller running -> estop_latched at +12 ms)``: its first state change after t_s."""
+    tl = record.timeline
+    i = tl.index_at(t_s)
+    if i < 0 or i + 1 >= len(tl):
+        return ""
+    later = np.flatnonzero(tl.state[i + 1 :] != tl.state[i])
+    if not later.size:
+        return f" (controller stays {State(int(tl.state[i])).name.lower()})"
+    j = i + 1 + int(later[0])
+    a, b = (State(int(tl.state[k])).name.lower() for k in (i, j))
+    return f" (controller {a} -> {b} at +{(tl.t_s[j] - t_s) * 1e3:.0f} ms)"
 
 
 def _meanwhile(record: RunRecord, t0: float, t1: float) -> str:

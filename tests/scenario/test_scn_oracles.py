@@ -224,7 +224,7 @@ def test_estop_reaction_disable_passes_and_ignored_fails() -> None:
     r = judge(ignored, "reaction", event="estop", max_s=0.05)
     assert_fails(
         r,
-        "after estop_press at t=5.000 s > limit 50 ms",
+        "after estop_press at t=5.000 s (controller running -> stopping at +44000 ms) > limit",
         "handles kept moving at up to",
         "the drives stayed enabled",
     )
