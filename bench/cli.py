@@ -7,6 +7,8 @@ import importlib
 import logging
 import pkgutil
 import sys
+import time
+from pathlib import Path
 from typing import Any
 
 import bench.perf
@@ -47,6 +49,91 @@ def _overrides(items: list[str] | None) -> dict[str, Any]:
             raise InputError(f"-p {item!r}: expected NAME=VALUE")
         out[name.strip()] = yaml.safe_load(value)
     return out
+
+
+class _Progress:
+    """A one-line progress bar on stderr for runs longer than a few seconds of wall time."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label, self.enabled = label, enabled
+        self.start = time.monotonic()
+        self.shown = False
+        self._last = 0.0
+
+    def __call__(self, sim_s: float, limit_s: float) -> None:
+        now = time.monotonic()
+        if not self.enabled or now - self.start < 3.0 or now - self._last < 0.25:
+            return
+        self._last, self.shown = now, True
+        frac = min(sim_s / limit_s, 1.0) if limit_s > 0 else 0.0
+        bar = "#" * int(frac * 30)
+        print(f"\r{self.label[:40]:40s} [{bar:30s}] {sim_s:6.1f} s sim, "
+              f"{now - self.start:5.1f} s wall", end="", file=sys.stderr, flush=True)  # fmt: skip
+
+    def done(self) -> None:
+        if self.shown:
+            print(file=sys.stderr)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from bench.report import ReportWriter, format_table, read_report
+    from bench.scenario import validate_paths
+    from bench.scenario.runner import ScenarioRun
+
+    v = validate_paths(args.paths, _overrides(args.param))
+    for err in v.errors:
+        print(err, file=sys.stderr)
+    if v.errors:
+        print(f"{len(v.errors)} invalid scenario file(s): nothing run", file=sys.stderr)
+        return EXIT_INVALID
+    if not v.scenarios:
+        print("no scenarios found", file=sys.stderr)
+        return EXIT_INVALID
+    report_dir = Path(args.report)
+    meta = {"bus": args.bus, "firmware": args.firmware, "clock": args.clock, "seed": args.seed}
+    writer = ReportWriter(report_dir, meta={k: v for k, v in meta.items() if v is not None})
+    results = []
+    interrupted = False
+    tty = sys.stderr.isatty()
+    try:
+        for scn in v.scenarios:
+            bar = _Progress(scn.full_id, tty and not args.quiet)
+            run = ScenarioRun(
+                scn,
+                bus=args.bus,
+                firmware=args.firmware,
+                clock=args.clock,
+                seed=args.seed,
+                report_dir=report_dir,
+                progress=bar,
+                gui=args.gui,
+            )
+            out = run.run()
+            bar.done()
+            writer.add(out.result, out.series)
+            results.append(out.result)
+            mark = "PASS" if out.result.passed else "FAIL"
+            print(f"{mark} {out.result.name}  ({out.result.sim_time_s:.1f} s sim, "
+                  f"{out.result.wall_time_s:.1f} s wall)")  # fmt: skip
+            for c in out.result.failed_checks:
+                where = f"{scn.path}:{c.line}" if c.line else str(scn.path)
+                print(f"     {where}: {c.describe()}")
+            if out.result.ended.value != "completed":
+                print(f"     run {out.result.ended.value}: {out.result.error}")
+                if out.result.ended.value == "interrupted" and "Ctrl-C" in out.result.error:
+                    interrupted = True
+                    break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        writer.close(finished=not interrupted)
+    print()
+    print(format_table(read_report(report_dir)))
+    print(f"report: {writer.json_path}, {writer.junit_path}")
+    if interrupted:
+        print("run interrupted: the report holds the scenarios finished so far", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK if all(r.passed for r in results) else EXIT_FAILED
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -133,6 +220,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     for name, (_, text) in PASSTHROUGH.items():
         sub.add_parser(name, help=text, add_help=False)  # parsed by the module, see main()
+
+    p = sub.add_parser("run", help="run scenarios and write a report (exit 0 passed, 1 failed)")
+    p.add_argument("paths", nargs="+", help="scenario files or directories")
+    p.add_argument("--bus", default=None, help="bus spec (default: the scenario's, 'virtual')")
+    p.add_argument("--firmware", default=None, help="reference (default), external, or faulty:KIND")
+    p.add_argument("--clock", choices=("virtual", "realtime"), default=None)
+    p.add_argument("--seed", type=int, default=None, help="override the scenarios' seeds")
+    p.add_argument("--report", default="reports", help="report directory (default: reports)")
+    p.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE")
+    p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("firmware", help="run the reference controller on a bus (wall clock)")
     p.add_argument("--bus", default="virtual", help="bus spec (virtual[:ch], socketcan:vcan0, ...)")

@@ -85,6 +85,7 @@ class BenchRig:
         binding: Binding | None = None,
         plant: Plant | None = None,
         node_config: NodeConfig | None = None,
+        gui: bool = False,
     ) -> None:
         if clock not in CLOCKS:
             raise BenchError(f"unknown clock '{clock}' (clocks: {', '.join(CLOCKS)})")
@@ -100,7 +101,7 @@ class BenchRig:
         self._closed = False
         self._opened: list[Any] = []
         try:
-            self.plant = plant or make_plant("pybullet", self.device, seed=seed)
+            self.plant = plant or make_plant("pybullet", self.device, seed=seed, gui=gui)
             self._opened.append(self.plant)
             self.injector = FaultInjector(self.binding.codec)
             self.recorder = Recorder(log_path) if log_path is not None else None
