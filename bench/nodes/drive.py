@@ -38,13 +38,16 @@ S = DriveState
 C = DriveCommand
 
 _ENABLED = (S.OPERATION_ENABLED, S.QUICK_STOP_ACTIVE)
+_POWERED = (*_ENABLED, S.SWITCHED_ON)
+_FAULT = int(DriveStatus.FAULT)  # a plain int: IntFlag operators build a flag object per call
 
 
 class DriveNode(Node):
     """One servo drive of a handle axis (``left.handle_x`` ...)."""
 
-    def __init__(self, axis: str, plant: Plant, binding: Binding,
-                 config: NodeConfig | None = None) -> None:
+    def __init__(
+        self, axis: str, plant: Plant, binding: Binding, config: NodeConfig | None = None
+    ) -> None:
         super().__init__(axis, plant, binding, config)
         self.axis = axis
         self.name = binding.codec.spec(binding.message(f"{axis}.status.state")).senders[0]
@@ -89,8 +92,9 @@ class DriveNode(Node):
             return
         code = self.watch.reject(kind)
         if code is not None and self.state not in (S.FAULT, S.FAULT_REACTION_ACTIVE):
-            log.warning("%s: %d rejected setpoints in a row (%s): fault", self.name,
-                        self.watch.in_row, kind)
+            log.warning(
+                "%s: %d rejected setpoints in a row (%s): fault", self.name, self.watch.in_row, kind
+            )
             self.fault(code, t_s)
 
     # -- state machine --------------------------------------------------------------------
@@ -125,15 +129,18 @@ class DriveNode(Node):
                     self._go(S.SWITCH_ON_DISABLED, t_s)
         else:
             reading = self.plant.read(self.axis)
-            if reading.status & DriveStatus.FAULT:
+            if int(reading.status) & _FAULT:
                 self.fault(_plant_fault(int(reading.fault_code)), t_s)
-            elif self.sto and self.state in (*_ENABLED, S.SWITCHED_ON):
+            elif self.sto and self.state in _POWERED:
                 self.fault(FaultCode.ESTOP, t_s)
             elif self.state in _ENABLED and self.watch.timed_out(t_s):
-                log.warning("%s: no valid setpoint for %.3f s: fault", self.name,
-                            t_s - (self.watch.last_ok_s or 0.0))
+                log.warning(
+                    "%s: no valid setpoint for %.3f s: fault",
+                    self.name,
+                    t_s - (self.watch.last_ok_s or 0.0),
+                )
                 self.fault(FaultCode.COMM_TIMEOUT, t_s)
-            elif not self.protocol_ok and self.state in (*_ENABLED, S.SWITCHED_ON):
+            elif not self.protocol_ok and self.state in _POWERED:
                 self.fault(FaultCode.PROTOCOL_MISMATCH, t_s)
             else:
                 self._command(t_s)

@@ -17,6 +17,8 @@ log = logging.getLogger(__name__)
 
 IN_POSITION_TOL = 5e-4  # m
 FIELDS = tuple(a.split(".", 1)[1] for a in SETUP_AXES)  # bed_lift, support_height, ...
+_FAULT = int(DriveStatus.FAULT)  # plain ints: IntFlag operators build a flag object per call
+_DISABLED = int(DriveStatus.DISABLED)
 
 
 class SetupNode(Node):
@@ -82,7 +84,7 @@ class SetupNode(Node):
             return
         readings = {axis: self.plant.read(axis) for axis in SETUP_AXES}
         for r in readings.values():
-            if r.status & DriveStatus.FAULT:
+            if int(r.status) & _FAULT:
                 self._fault(FaultCode(int(r.fault_code)) if r.fault_code else FaultCode.INTERNAL)
                 return
         if self.state == SetupState.MOVING and self.watch.timed_out(t_s):
@@ -93,7 +95,8 @@ class SetupNode(Node):
             done = True
             for axis, f in zip(SETUP_AXES, FIELDS, strict=True):
                 if f in self.targets:
-                    self.plant.enable(axis, True)
+                    if int(readings[axis].status) & _DISABLED:  # an enabled drive needs no enable
+                        self.plant.enable(axis, True)
                     self.plant.command(axis, self.targets[f])
                     done &= abs(readings[axis].position - self.targets[f]) < IN_POSITION_TOL
             self.state = SetupState.IN_POSITION if done else SetupState.MOVING

@@ -18,13 +18,16 @@ log = logging.getLogger(__name__)
 AXIS = "tail.bend"
 DEFAULT_MAX_VELOCITY = 0.3  # rad/s at the stage when the command gives 0 ("driver default")
 AT_TARGET_TOL = 2e-4  # rad
+_FAULT = int(DriveStatus.FAULT)  # plain ints: IntFlag operators build a flag object per call
+_LOST_STEPS = int(DriveStatus.LOST_STEPS)
 
 
 class StepperNode(Node):
     """Disabled -> (Enable) Holding <-> Moving; Fault until FaultReset (rising edge)."""
 
-    def __init__(self, plant: Plant, binding: Binding, config: NodeConfig | None = None,
-                 axis: str = AXIS) -> None:
+    def __init__(
+        self, plant: Plant, binding: Binding, config: NodeConfig | None = None, axis: str = AXIS
+    ) -> None:
         super().__init__(axis, plant, binding, config)
         self.axis = axis
         self.name = binding.codec.spec(binding.message(f"{axis}.status.state")).senders[0]
@@ -81,7 +84,7 @@ class StepperNode(Node):
                 self.watch.in_row = 0
                 self.watch.last_ok_s = None
                 self.state = StepperState.DISABLED
-        elif r.status & DriveStatus.FAULT:
+        elif int(r.status) & _FAULT:
             self._fault(FaultCode(int(r.fault_code)) if r.fault_code else FaultCode.INTERNAL)
         elif self.state != StepperState.DISABLED and self.watch.timed_out(t_s):
             self._fault(FaultCode.COMM_TIMEOUT)
@@ -117,7 +120,7 @@ class StepperNode(Node):
             p + "state": int(self.state),
             p + "position": r.position,
             p + "steps": max(-32768, min(32767, r.counts)),
-            p + "lost_steps": 1 if r.status & DriveStatus.LOST_STEPS else 0,
+            p + "lost_steps": 1 if int(r.status) & _LOST_STEPS else 0,
             p + "at_target": 1 if abs(r.position - self.target) < AT_TARGET_TOL else 0,
             p + "fault": int(self.fault_code),
         }
