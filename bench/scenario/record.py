@@ -572,7 +572,8 @@ class RecordBuilder:
         """One :class:`bench.canbus.port.RxFrame` from the bench side's ``poll``.
 
         Counts its time, or its rejection; Controller_State goes into the timeline, a refused
-        Controller_CommandReply (a new Sequence, Accepted = 0) into the refusals.
+        Controller_CommandReply (a new Sequence/Command, Accepted = 0, Reason not NONE) into the
+        refusals.
         """
         t = float(f.time_s)
         if f.decoded is None:
@@ -594,7 +595,8 @@ class RecordBuilder:
             key = (float(v.get("Sequence", 0)), float(v.get("Command", 0)))
             if key != self._last_reply:
                 self._last_reply = key
-                if not int(v.get("Accepted", 1)):
+                refused = not int(v.get("Accepted", 1)) and int(v.get("Reason", 0)) != 0
+                if refused:  # the reply before any command says Accepted 0, Reason NONE
                     self.refusal(t, int(v.get("Command", 0)), int(v.get("Reason", 0)))
 
     def rx_stats(self, stats: Any) -> None:

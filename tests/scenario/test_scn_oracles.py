@@ -391,6 +391,8 @@ def test_builder_rx_frames_timeline_and_refusals() -> None:
     for i in range(3):
         vals = {"State": 4, "Mode": 1, "FaultCode": 0, "CycleCount": i, "Phase": 0.5}
         b.rx(RxFrame(None, 0.02 * i, Decoded("Controller_State", vals, i), name="Controller_State"))  # type: ignore[arg-type]
+    boot = {"Command": 0, "Accepted": 0, "Reason": 0, "Sequence": 0}  # no command yet
+    b.rx(RxFrame(None, 0.0, Decoded("Controller_CommandReply", boot, 0)))  # type: ignore[arg-type]
     reply = {"Command": 4, "Accepted": 0, "Reason": 2, "Sequence": 7}
     for k in range(3):  # the reply repeats every 100 ms: one refusal
         b.rx(RxFrame(None, 0.1 * k, Decoded("Controller_CommandReply", reply, k)))  # type: ignore[arg-type]
