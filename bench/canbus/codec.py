@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -34,7 +34,7 @@ from bench.canbus.errors import (
     UnknownFrameError,
     UnknownSignalError,
 )
-from bench.canbus.layout import MessageLayout, layout_of
+from bench.canbus.layout import IDENTITY, LINEAR, MessageLayout, layout_of
 from bench.errors import BusError
 
 log = logging.getLogger(__name__)
@@ -42,6 +42,7 @@ log = logging.getLogger(__name__)
 DEFAULT_COUNTER = "Counter"
 DEFAULT_CRC = "CRC"
 COUNTER_MODULO = 16
+_UNKNOWN = ()  # tx_table's answer for a signal the message does not have
 
 
 def default_dbc_path() -> Path:
@@ -99,6 +100,8 @@ class MessageSpec:
     layout: MessageLayout | None = None
     #: (signal, lowest, highest) accepted on receive, in DBC order (half a step of tolerance)
     rx_bounds: tuple[tuple[str, float, float], ...] = ()
+    #: with a layout: signal -> what encode needs of it (None for the counter and the CRC)
+    tx_table: Mapping[str, tuple[Any, ...] | None] = field(default_factory=dict)
 
     @property
     def protected(self) -> bool:
@@ -173,36 +176,41 @@ class Codec:
         if lay is None:
             return self.encode_cantools(name, values, counter)
         word = lay.default_word
-        crc_name, counter_name = spec.crc, spec.counter
-        by_name = lay.by_name
-        if counter_name is not None:
-            sl = by_name[counter_name]
+        if spec.counter is not None:
+            sl = lay.by_name[spec.counter]
             raw = sl.raw((counter or 0) % COUNTER_MODULO)
             if not sl.raw_min <= raw <= sl.raw_max:
                 return self.encode_cantools(name, values, counter)
             word = (word & ~(sl.mask << sl.start)) | ((raw & sl.mask) << sl.start)
-        signals = spec.signals
+        table = spec.tx_table
         for sig_name, value in values.items():
-            sig = signals.get(sig_name)
-            if sig is None:
+            entry = table.get(sig_name, _UNKNOWN)
+            if entry is None:  # the counter or the CRC: not the caller's to set
+                continue
+            if entry is _UNKNOWN:
                 raise UnknownSignalError(
                     f"no such signal (signals: {', '.join(spec.signals)})", name, sig_name
                 )
-            if sig_name in (crc_name, counter_name):
-                continue
+            lo, hi, start, mask, keep, raw_min, raw_max, kind, scale, offset, to_raw = entry
             v = float(value)
-            if not math.isfinite(v) or not (sig.minimum <= v <= sig.maximum):
+            if not math.isfinite(v) or not (lo <= v <= hi):
+                sig = spec.signals[sig_name]
                 raise RangeError(
                     f"value {value!r} out of range [{sig.minimum}, {sig.maximum}]"
                     f"{' ' + sig.unit if sig.unit else ''}",
                     name,
                     sig_name,
                 )
-            sl = by_name[sig_name]
-            raw = sl.raw(v)
-            if not sl.raw_min <= raw <= sl.raw_max:  # cantools decides what happens to it
+            # the conversions of bench.canbus.layout.SignalLayout.raw, inlined
+            if kind == IDENTITY:
+                raw = round(v)
+            elif kind == LINEAR:
+                raw = round((v - offset) / scale)
+            else:
+                raw = int(to_raw(v))
+            if not raw_min <= raw <= raw_max:  # cantools decides what happens to it
                 return self.encode_cantools(name, values, counter)
-            word = (word & ~(sl.mask << sl.start)) | ((raw & sl.mask) << sl.start)
+            word = (word & keep) | ((raw & mask) << start)
         payload = bytearray(word.to_bytes(lay.length, "little"))
         if spec.crc_byte is not None:
             payload[spec.crc_byte] = e2e_crc(spec.frame_id, payload, spec.crc_byte)
@@ -427,6 +435,15 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         (n, sig.minimum - 0.5 * abs(sig.scale), sig.maximum + 0.5 * abs(sig.scale))
         for n, sig in signals.items()
     )
+    layout = layout_of(m, defaults)
+    table: dict[str, tuple[Any, ...] | None] = {}
+    if layout is not None:
+        for sl in layout.signals:
+            spec_of = signals[sl.name]
+            table[sl.name] = None if sl.name in (crc, counter) else (
+                spec_of.minimum, spec_of.maximum, sl.start, sl.mask, ~(sl.mask << sl.start),
+                sl.raw_min, sl.raw_max, sl.kind, sl.scale, sl.offset, sl.to_raw,
+            )  # fmt: skip
     return MessageSpec(
         name=m.name,
         frame_id=m.frame_id,
@@ -440,8 +457,9 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         crc_byte=crc_byte,
         comment=str(m.comment or ""),
         dbc=m,
-        layout=layout_of(m, defaults),
+        layout=layout,
         rx_bounds=bounds,
+        tx_table=table,
     )
 
 

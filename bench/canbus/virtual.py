@@ -15,6 +15,7 @@ import time
 from typing import Any
 
 import can
+from can.bus import LOG as _LOG
 from can.interfaces.virtual import VirtualBus
 
 #: the fields of a can.Message this module copies; any other python-can version: deepcopy
@@ -68,6 +69,16 @@ class FastVirtualBus(VirtualBus):
                 all_sent = False
         if not all_sent:
             raise can.CanOperationError("Could not send message to one or more recipients")
+
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        """As :meth:`can.BusABC.recv`; a non-blocking call on an unfiltered bus goes straight
+        to the queue (no clock reads)."""
+        if timeout == 0 and self._filters is None:
+            msg, _ = self._recv_internal(0)
+            if msg is not None and _LOG.isEnabledFor(self.RECV_LOGGING_LEVEL):
+                _LOG.log(self.RECV_LOGGING_LEVEL, "Received: %s", msg)
+            return msg
+        return super().recv(timeout)
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
         if timeout is not None and timeout <= 0:
