@@ -102,6 +102,8 @@ class MessageSpec:
     rx_bounds: tuple[tuple[str, float, float], ...] = ()
     #: with a layout: signal -> what encode needs of it (None for the counter and the CRC)
     tx_table: Mapping[str, tuple[Any, ...] | None] = field(default_factory=dict)
+    #: signal -> (minimum, maximum, default), for clip
+    clip_table: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
 
     @property
     def protected(self) -> bool:
@@ -273,14 +275,16 @@ class Codec:
 
     def clip(self, name: str, values: Mapping[str, float]) -> dict[str, float]:
         """``values`` saturated into the DBC ranges (for a node reporting a measurement)."""
-        spec = self.spec(name)
+        spec = self._by_name.get(name) or self.spec(name)
+        table = spec.clip_table
         out: dict[str, float] = {}
         for k, v in values.items():
-            sig = spec.signals.get(k)
-            if sig is None:
+            entry = table.get(k)
+            if entry is None:
                 raise UnknownSignalError("no such signal", name, k)
             fv = float(v)
-            out[k] = sig.clip(fv) if math.isfinite(fv) else sig.default()
+            lo, hi, default = entry  # SignalSpec.clip and SignalSpec.default, inlined
+            out[k] = min(max(fv, lo), hi) if math.isfinite(fv) else default
         return out
 
     # -- decode ---------------------------------------------------------------------------
@@ -460,6 +464,7 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         layout=layout,
         rx_bounds=bounds,
         tx_table=table,
+        clip_table={n: (sig.minimum, sig.maximum, sig.default()) for n, sig in signals.items()},
     )
 
 

@@ -46,7 +46,12 @@ def e2e_crc(frame_id: int, payload: bytes | bytearray, crc_byte: int) -> int:
     table = TABLE
     crc = table[INIT ^ (frame_id & 0xFF)]
     crc = table[crc ^ ((frame_id >> 8) & 0xFF)]
-    for i, b in enumerate(payload):
-        if i != crc_byte:
+    if 0 <= crc_byte < len(payload):  # the bytes before and after the CRC byte
+        for b in payload[:crc_byte]:
             crc = table[crc ^ b]
+        for b in payload[crc_byte + 1 :]:
+            crc = table[crc ^ b]
+        return crc ^ XOROUT
+    for b in payload:  # a CRC byte outside the payload protects all of it
+        crc = table[crc ^ b]
     return crc ^ XOROUT

@@ -106,8 +106,10 @@ class FaultInjector:
         if fault.node is not None:
             nodes = {s for m in self.codec.messages for s in m.senders}
             if fault.node not in nodes:
-                raise InputError(f"fault {fault.kind}: unknown node '{fault.node}' "
-                                 f"(nodes: {', '.join(sorted(nodes))})")
+                raise InputError(
+                    f"fault {fault.kind}: unknown node '{fault.node}' "
+                    f"(nodes: {', '.join(sorted(nodes))})"
+                )
         self.faults.append(fault)
         return fault
 
@@ -164,7 +166,8 @@ class FaultInjector:
 
     @property
     def pending(self) -> int:
-        return sum(len(q) for q in self._delayed.values())
+        d = self._delayed
+        return len(d["tx"]) + len(d["rx"])
 
     # -- payload surgery -----------------------------------------------------------------
     def _corrupt(self, msg: can.Message, f: FaultSpec) -> can.Message:

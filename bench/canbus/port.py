@@ -28,8 +28,15 @@ log = logging.getLogger(__name__)
 
 #: kinds of rejected frames, as counted in :attr:`RxStats.rejected`
 REJECT_KINDS = (
-    "error_frame", "remote_frame", "unknown_id", "dlc", "crc", "range",
-    "counter_repeated", "counter_skipped", "codec",
+    "error_frame",
+    "remote_frame",
+    "unknown_id",
+    "dlc",
+    "crc",
+    "range",
+    "counter_repeated",
+    "counter_skipped",
+    "codec",
 )
 
 
@@ -107,8 +114,11 @@ class CanPort:
     def send_frame(self, msg: can.Message) -> None:
         """Send a ready frame through the fault injector."""
         now = self.clock.now_s
-        frames = self.injector.process(msg, now, "tx") if self.injector else [msg]
-        for f in frames:
+        inj = self.injector
+        if inj is None or not inj.faults:  # the injector would hand the frame back alone
+            self._wire_send(msg, now)
+            return
+        for f in inj.process(msg, now, "tx"):
             self._wire_send(f, now)
 
     def _wire_send(self, msg: can.Message, now: float) -> None:
@@ -140,7 +150,9 @@ class CanPort:
         now = self.clock.now_s
         out: list[RxFrame] = []
         raw: list[can.Message] = []
-        bus = self.bus
+        bus, stats, recorder, meter, inj = (
+            self.bus, self.stats, self.recorder, self.meter, self.injector
+        )  # fmt: skip
         for _ in range(self.max_poll):
             try:
                 msg = bus.recv(timeout=0)
@@ -149,17 +161,17 @@ class CanPort:
                 break
             if msg is None:
                 break
-            self.stats.received += 1
-            if self.recorder is not None:
-                self.recorder.record(msg, now, is_rx=True)
-            if self.meter is not None:
-                self.meter.add(msg, now)
-            if self.injector is not None:
-                raw.extend(self.injector.process(msg, now, "rx"))
-            else:
+            stats.received += 1
+            if recorder is not None:
+                recorder.record(msg, now, is_rx=True)
+            if meter is not None:
+                meter.add(msg, now)
+            if inj is not None and inj.faults:
+                raw.extend(inj.process(msg, now, "rx"))
+            else:  # no injector, or no faults: the injector would hand the frame back alone
                 raw.append(msg)
-        if self.injector is not None and self.injector.pending:
-            raw.extend(self.injector.due(now, "rx"))
+        if inj is not None and inj.pending:
+            raw.extend(inj.due(now, "rx"))
         for msg in raw:
             out.append(self._check(msg, now))
         if self._echo:
@@ -202,8 +214,16 @@ class CanPort:
         self.stats.by_message[(f.name or f"0x{f.msg.arbitration_id:03X}", f.kind)] += 1
         n = self.stats.rejected[f.kind]
         level = logging.WARNING if n <= 10 or n % 1000 == 0 else logging.DEBUG
-        log.log(level, "%s: rejected frame 0x%03X at t=%.6f s (%s, #%d): %s", self.name,
-                f.msg.arbitration_id, f.time_s, f.kind, n, f.error or bytes(f.msg.data).hex())
+        log.log(
+            level,
+            "%s: rejected frame 0x%03X at t=%.6f s (%s, #%d): %s",
+            self.name,
+            f.msg.arbitration_id,
+            f.time_s,
+            f.kind,
+            n,
+            f.error or bytes(f.msg.data).hex(),
+        )
         return f
 
     # -- lifetime -------------------------------------------------------------------------

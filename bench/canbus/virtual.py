@@ -83,10 +83,11 @@ class FastVirtualBus(VirtualBus):
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
         if timeout is not None and timeout <= 0:
             self._check_if_open()
-            if not self.queue.qsize():
+            q = self.queue
+            if not q.queue:  # the queue's own deque: an empty one needs no lock
                 return None, False
             try:
-                return self.queue.get_nowait(), False
+                return q.get_nowait(), False
             except queue.Empty:  # another thread was quicker
                 return None, False
         return super()._recv_internal(timeout)

@@ -18,7 +18,7 @@ import logging
 import time
 from collections import Counter
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import TracebackType
 
 import can
@@ -58,6 +58,8 @@ class _Periodic:
     message: str
     period_ns: int
     due_ns: int
+    #: role -> signal for the roles bound to ``message`` (Binding.to_signals for one message)
+    signal_of: dict[str, str] = field(default_factory=dict)
 
 
 class NodeHost:
@@ -84,12 +86,20 @@ class NodeHost:
             self.clock = bus.clock
         else:
             self.clock = clock or BenchClock()
-            self.port = CanPort(bus, self.codec, self.clock, injector=injector,
-                                recorder=recorder, meter=meter, name="nodes")
+            self.port = CanPort(
+                bus,
+                self.codec,
+                self.clock,
+                injector=injector,
+                recorder=recorder,
+                meter=meter,
+                name="nodes",
+            )
         self.plant = plant
         self.step_plant = step_plant
-        self.nodes = list(nodes) if nodes is not None else default_nodes(plant, self.binding,
-                                                                          config)
+        self.nodes = (
+            list(nodes) if nodes is not None else default_nodes(plant, self.binding, config)
+        )
         self.node_errors: Counter[str] = Counter()
         self.protocol_mismatch = False
         self.steps = 0
@@ -113,7 +123,8 @@ class NodeHost:
                     if not cycle:
                         log.warning("%s has no GenMsgCycleTime: %s never sends it", msg, node)
                         continue
-                    self._periodic.append(_Periodic(node, prefix, msg, to_ns(cycle), 0))
+                    signal_of = {r: s for r, (m, s) in b.roles.items() if m == msg}
+                    self._periodic.append(_Periodic(node, prefix, msg, to_ns(cycle), 0, signal_of))
         sent = {p.message for p in self._periodic}
         self.port.loopback |= {self.codec.spec(m).frame_id for m in sent if m in self._subs}
 
@@ -186,8 +197,12 @@ class NodeHost:
         mismatch = int(major) != self.codec.protocol_version[0]
         if mismatch != self.protocol_mismatch:
             level = logging.ERROR if mismatch else logging.INFO
-            log.log(level, "controller speaks protocol major %d, nodes %d", int(major),
-                    self.codec.protocol_version[0])
+            log.log(
+                level,
+                "controller speaks protocol major %d, nodes %d",
+                int(major),
+                self.codec.protocol_version[0],
+            )
             self.protocol_mismatch = mismatch
             for node in self.nodes:
                 node.set_protocol_ok(not mismatch)
@@ -207,8 +222,7 @@ class NodeHost:
                 values = cache.get(key)
                 if values is None:
                     values = cache[key] = p.node.tx(p.prefix, t)
-                signals = self.binding.to_signals(values).get(p.message, {})
-                self.port.send(p.message, self.codec.clip(p.message, signals))
+                self.port.send(p.message, self.codec.clip(p.message, self._signals(p, values)))
             except Exception:
                 self._node_error(p.node, f"tx {p.message}")
 
@@ -223,11 +237,23 @@ class NodeHost:
             try:
                 if values is None:
                     values = node.tx(prefix, t)
-                signals = self.binding.to_signals(values).get(p.message, {})
-                self.port.send(p.message, self.codec.clip(p.message, signals))
+                self.port.send(p.message, self.codec.clip(p.message, self._signals(p, values)))
             except Exception:
                 self._node_error(node, f"tx {p.message}")
             p.due_ns = now + p.period_ns
+
+    def _signals(self, p: _Periodic, values: dict[str, float]) -> dict[str, float]:
+        """``binding.to_signals(values)[p.message]``: an unbound role raises as it does there."""
+        signal_of = p.signal_of
+        roles = self.binding.roles
+        out: dict[str, float] = {}
+        for role, v in values.items():
+            sig = signal_of.get(role)
+            if sig is not None:
+                out[sig] = v
+            elif role not in roles:
+                self.binding.where(role)  # raises BusError naming the role
+        return out
 
     def _node_error(self, node: Node, where: str) -> None:
         key = f"{node.role}.{where}"

@@ -202,3 +202,24 @@ def test_a_raw_value_outside_its_field_goes_to_cantools(tmp_path: Path) -> None:
     for v in (10.0, 11.0, 520.0, 520.9, 521.0, 999.0, 1000.0):
         fast = _outcome(codec.encode, "Wide", {"W": v})
         assert fast == _outcome(codec.encode_cantools, "Wide", {"W": v})
+
+
+def _e2e_crc_by_definition(frame_id: int, payload: bytes, crc_byte: int) -> int:
+    from bench.canbus.crc import TABLE
+
+    crc = TABLE[0xFF ^ (frame_id & 0xFF)]
+    crc = TABLE[crc ^ ((frame_id >> 8) & 0xFF)]
+    for i, b in enumerate(payload):
+        if i != crc_byte:
+            crc = TABLE[crc ^ b]
+    return crc ^ 0xFF
+
+
+def test_e2e_crc_skips_exactly_the_crc_byte() -> None:
+    rng = random.Random(5)
+    for _ in range(5000):
+        data = rng.randbytes(rng.randint(0, 9))
+        crc_byte, frame_id = rng.randint(-2, 10), rng.randint(0, 0x7FF)
+        want = _e2e_crc_by_definition(frame_id, data, crc_byte)
+        assert e2e_crc(frame_id, data, crc_byte) == want
+        assert e2e_crc(frame_id, bytearray(data), crc_byte) == want
