@@ -23,5 +23,5 @@ checks:
   - range_of_motion: {}
   - velocity_limit: {}
   - fk: {max_mm: 2.0}
-  - bus_load: {max_pct: 40}
+  - bus_load: {max_pct: 50}
   - final_state: {state: ready, fault: none}

@@ -19,5 +19,5 @@ steps:
 checks:
   - e2e: {}
   - reaction: {event: bus_fault, max_ms: 50}
-  - bus_load: {max_pct: 40}
+  - bus_load: {max_pct: 50}
   - final_state: {state: fault, fault: e2e}

@@ -6,7 +6,7 @@
 name: heartbeat_loss
 description: >-
   HMI heartbeat lost for 1 s during motion: a controlled stop into fault hmi_heartbeat within
-  500 ms of the loss; RESET afterwards returns to idle.
+  1 s of the loss (0.3 s to detect, 0.5 s stop ramp); RESET afterwards returns to idle.
 steps:
   - setup: {}
   - hmi: {command: setup}
@@ -19,5 +19,5 @@ steps:
   - hmi: {command: reset}
   - expect: {state: idle, within_ms: 100}
 checks:
-  - reaction: {event: heartbeat_loss, max_ms: 500}
+  - reaction: {event: heartbeat_loss, max_ms: 1000}  # 0.3 s detection + 0.5 s stop ramp
   - final_state: {state: idle, fault: none}

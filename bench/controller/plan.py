@@ -137,8 +137,13 @@ class CrawlPlan:
     def stop_time_s(self) -> float:
         return self._stop_t
 
-    def request_stop(self, t: float) -> None:
-        """Begin the stop ramp at ``t`` (no-op when the plan already stops earlier)."""
+    def request_stop(self, t: float, ramp_s: float | None = None) -> None:
+        """Begin the stop ramp at ``t`` (no-op when the plan already stops earlier).
+
+        The ramp lasts ``ramp_s`` (default: the plan's) scaled by the rate the crawl has at
+        ``t``, so a stop during the start ramp is as gentle as one at full speed; safety stops
+        pass a shorter ``ramp_s``.
+        """
         if t >= self._stop_t:
             return
         tau, rate, _ = self.wave_time(t)
@@ -146,8 +151,8 @@ class CrawlPlan:
         self._stop_t = t
         self._stop_tau = float(tau)
         self._stop_rate = rate_f
-        # decelerate as gently as the nominal ramp, from whatever rate we are at
-        self._stop_len = max(self.ramp_s * rate_f / self.speed_scale, 1e-3)
+        ramp = self.ramp_s if ramp_s is None else ramp_s
+        self._stop_len = max(ramp * rate_f / self.speed_scale, 1e-3)
 
     def wave_time(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """tau(t) and its first two derivatives (vectorised over t)."""

@@ -16,10 +16,11 @@ every period) or standalone on the wall clock (``bench firmware --bus SPEC``).
 
 Deadlines (documented for the firmware team, checked by the scenarios):
 - e-stop seen on ``Safety_Status``: drives disabled in the same cycle;
-- HMI heartbeat missing for ``hmi_timeout_s`` (0.3 s, three cycles of 100 ms): controlled stop;
+- HMI heartbeat missing for ``hmi_timeout_s`` (0.3 s, three cycles of 100 ms): controlled stop
+  along the crawl path over ``safety_ramp_s`` (0.5 s), then FAULT: still within 0.8 s;
 - a node's heartbeat missing for ``node_timeout_s`` (0.3 s), or a drive's status for
-  ``status_timeout_s`` (0.05 s, ten cycles of 5 ms): controlled stop, then FAULT;
-- handle force above ``force_cap_N``: controlled stop, then FAULT;
+  ``status_timeout_s`` (0.05 s, ten cycles of 5 ms): the same controlled stop, then FAULT;
+- handle force above ``force_cap_N`` (150 N): the same controlled stop (0.5 s), then FAULT;
 - ``e2e_max_in_row`` consecutive end-to-end failures of one message, or a drive in FAULT:
   FAULT at once, drives disabled.
 """
@@ -81,7 +82,8 @@ class ControllerConfig:
     boot_timeout_s: float = 5.0
     force_cap_N: float = 150.0
     e2e_max_in_row: int = 3
-    ramp_s: float = 2.0
+    ramp_s: float = 2.0  # start ramp and the stop ramp after STOP or the last repetition
+    safety_ramp_s: float = 0.5  # stop ramp after a force cap or a heartbeat loss
     setup_tolerance_m: float = 1e-3
     still_speed: float = 2e-3  # m/s (or rad/s) below which an axis counts as still
     approach_speed: float = 0.1  # m/s, peak speed of an approach move (linear axes)
@@ -170,6 +172,7 @@ class ReferenceController:
         self.peak_force = 0.0
         self.errors: list[str] = []
         self._cycle_ns = to_ns(self.cfg.period_s)
+        self._lost_logged: set[str] = set()
 
     # ---------------------------------------------------------------------------- helpers
     @property
@@ -340,7 +343,13 @@ class ReferenceController:
         meas = np.array([self.drives[a].position for a in SERVO_AXES])
         return np.where(np.isfinite(self.setpoints), self.setpoints, meas)
 
-    def _move_to(self, now: float, target: np.ndarray) -> None:
+    def _move_to(self, now: float, target: np.ndarray, setup_to: SetupPose | None = None) -> None:
+        """A quintic move of the handles to ``target`` (axis positions).
+
+        In joint space where both ends are arm configurations inside the ranges (a box, so every
+        point between stays inside: the patient is never taken out of range on the way), with the
+        chain base moving along from the measured setup to ``setup_to``; in axis space otherwise.
+        """
         start = self._current()
         if not np.all(np.isfinite(start)):
             start = target.copy()
@@ -351,10 +360,34 @@ class ReferenceController:
             speed = c.approach_speed_rot if rot else c.approach_speed
             accel = c.approach_accel_rot if rot else c.approach_accel
             dur = max(dur, quintic_move_time(float(target[i] - start[i]), speed, accel))
+        setup0 = self.setup_meas or self.setup_pose
+        setup1 = setup_to or self.setup_pose
+        arm = self.arm
+        q0 = [ik(arm, axes_to_pose(self.device, setup0, start[3 * i : 3 * i + 3])) for i in (0, 1)]
+        q1 = [ik(arm, axes_to_pose(self.device, setup1, target[3 * i : 3 * i + 3])) for i in (0, 1)]
+        joint_space = all(bool(r.ok) for r in (*q0, *q1))
+        if joint_space:
+            dq = max(float(np.max(np.abs(b.q - a.q))) for a, b in zip(q0, q1, strict=True))
+            dur = max(dur, quintic_move_time(dq, c.approach_speed_rot, c.approach_accel_rot))
+            qa = [r.q for r in q0]
+            qb = [r.q for r in q1]
+            b0 = np.array(setup0.base(self.device))
+            b1 = np.array(setup1.base(self.device))
 
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
             s, ds, _ = quintic_step((t - now) / dur)
-            return start + (target - start) * s, (target - start) * (ds / dur)
+            if not joint_space:
+                return start + (target - start) * s, (target - start) * (ds / dur)
+            bx, bz = b0 + (b1 - b0) * float(s)
+            dbx, dbz = (b1 - b0) * float(ds / dur)
+            pos, vel = [], []
+            for i in (0, 1):
+                q = qa[i] + (qb[i] - qa[i]) * s
+                p = fk(arm, q)
+                v = jacobian(arm, q) @ ((qb[i] - qa[i]) * (ds / dur))
+                pos.append([bx + p[0], bz - p[1], p[2]])
+                vel.append([dbx + v[0], dbz - v[1], v[2]])
+            return np.concatenate(pos), np.concatenate(vel)
 
         self.motion, self.motion_end = motion, now + dur
 
@@ -373,7 +406,7 @@ class ReferenceController:
             log.error("controller: no start pose for this patient: %s", exc)
             self.sm.fail(FaultCode.RANGE, controlled=False)
             return
-        self._move_to(now, self._start_pose_axes(plan, self.setup_pose))
+        self._move_to(now, self._start_pose_axes(plan, self.setup_pose), self.setup_pose)
 
     def _begin_session(self, now: float, mode: Mode) -> None:
         self.cycle_count, self.phase, self.peak_force = 0, 0.0, 0.0
@@ -415,11 +448,11 @@ class ReferenceController:
 
         self.motion, self.motion_end = crawl, self.plan_t0 + plan.duration_s
 
-    def _begin_stop(self, now: float) -> None:
+    def _begin_stop(self, now: float, ramp_s: float | None = None) -> None:
         if self.plan is not None and self.sm.mode is Mode.ACTIVE and now >= self.plan_t0:
             self._active_stopping = True
         elif self.plan is not None and now >= self.plan_t0:
-            self.plan.request_stop(now - self.plan_t0)
+            self.plan.request_stop(now - self.plan_t0, ramp_s)
             self.motion_end = self.plan_t0 + self.plan.duration_s
         elif self.bend is not None:
             start = self.stepper_pos
@@ -463,19 +496,20 @@ class ReferenceController:
         if sm.state in (State.FAULT, State.ESTOP_LATCHED):
             return
         if self.hmi_t is not None and now - self.hmi_t > self.cfg.hmi_timeout_s:
-            log.warning("controller: HMI heartbeat lost at %.3f s", now)
+            self._lost("HMI heartbeat", now)
             sm.fail(FaultCode.HMI_HEARTBEAT)
         for node in NODES:
             last = self.heartbeat_t.get(node)
             if last is not None and now - last > self.cfg.node_timeout_s:
-                log.warning("controller: %s heartbeat lost at %.3f s", node, now)
+                self._lost(f"{node} heartbeat", now)
                 sm.fail(FaultCode.DRIVE_HEARTBEAT)
         for axis, d in self.drives.items():
             late = d.status_t is not None and now - d.status_t > self.cfg.status_timeout_s
             if late and sm.moving:
-                log.warning("controller: %s status lost at %.3f s", axis, now)
+                self._lost(f"{axis} status", now)
                 sm.fail(FaultCode.DRIVE_HEARTBEAT)
-            if d.state == DriveState.FAULT and sm.state is not State.BOOT:
+            enabled_states = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
+            if d.state == DriveState.FAULT and sm.state in enabled_states:
                 log.error("controller: %s in FAULT (code %d)", axis, d.fault)
                 sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
         peak = max(math.hypot(*f) for f in self.force.values())
@@ -484,12 +518,18 @@ class ReferenceController:
             log.warning("controller: handle force %.1f N over the cap at %.3f s", peak, now)
             sm.fail(FaultCode.FORCE_CAP)
 
+    def _lost(self, what: str, now: float) -> None:
+        """Log a lost heartbeat or status once, not every cycle it stays lost."""
+        if what not in self._lost_logged:
+            self._lost_logged.add(what)
+            log.warning("controller: %s lost at %.3f s", what, now)
+
     # ---------------------------------------------------------------------------- control
     def _control(self, now: float) -> None:
         sm = self.sm
         st = sm.state
         if st is State.STOPPING and self._stop_pending:
-            self._begin_stop(now)
+            self._begin_stop(now, self.cfg.safety_ramp_s)
             self._stop_pending = False
         arrived = self.motion is not None and now >= self.motion_end
         if st is State.SETUP and arrived and self._setup_reached():
@@ -642,6 +682,10 @@ class ReferenceController:
         st = self.sm.state
         if self._fault_reset_cycles > 0:
             return int(DriveCommand.FAULT_RESET)
+        if st is State.IDLE and d.state == DriveState.FAULT:
+            # a drive left in FAULT (after an e-stop, say): reset it on a rising edge
+            odd = (self.clock.now_ns // self._cycle_ns) % 2
+            return int(DriveCommand.FAULT_RESET if odd else DriveCommand.DISABLE_VOLTAGE)
         if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT, State.IDLE):
             return int(DriveCommand.DISABLE_VOLTAGE)
         if d.state == DriveState.SWITCH_ON_DISABLED:

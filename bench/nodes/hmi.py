@@ -58,7 +58,7 @@ class HmiNode(Node):
             "mode": 0,
             "resistance": 0,
             "speed_percent": 100,
-            "repetitions": 1,
+            "repetitions": 0,  # 0: until STOP
             "bend_angle": 0.0,
             "hold_time": 0,
         }

@@ -259,15 +259,23 @@ class ScenarioRun:
         record = b.finalise()
         tl = record.timeline
         for sess in self.sessions:
-            if sess.abort_s is None:  # a fault or an e-stop ends the session's prediction
-                hit = (tl.t_s >= sess.start_s) & np.isin(
-                    tl.state, [int(State.FAULT), int(State.ESTOP_LATCHED)]
-                )
-                if hit.any():
-                    sess.abort_s = float(tl.t_s[np.argmax(hit)])
-            plan, t0 = self._fit_plan(record, sess)
-            if plan is not None:
-                b.predict(plan, t0, sess.abort_s)
+            # when the controller left RUNNING (a STOP, the end of the session, or a safety stop)
+            left = (tl.t_s > sess.start_s + 0.05) & (tl.state != int(State.RUNNING))
+            left_s = float(tl.t_s[np.argmax(left)]) if left.any() else None
+            plan, t0 = self._fit_plan(record, sess, left_s)
+            if plan is None:
+                continue
+            natural = t0 + plan.stop_time_s
+            requested = sess.stop_s is not None and (left_s is None or sess.stop_s <= left_s)
+            if left_s is not None and not requested and left_s < natural - 0.05:
+                sess.abort_s = left_s  # a safety stop: its ramp is not the plan's
+            fault = (tl.t_s > sess.start_s) & np.isin(
+                tl.state, [int(State.FAULT), int(State.ESTOP_LATCHED)]
+            )
+            if fault.any():
+                t_fault = float(tl.t_s[np.argmax(fault)])
+                sess.abort_s = t_fault if sess.abort_s is None else min(sess.abort_s, t_fault)
+            b.predict(plan, t0, sess.abort_s)
         if self.sessions:
             record = b.finalise()
         return record
@@ -284,7 +292,9 @@ class ScenarioRun:
             rom=sess.rom,
         )
 
-    def _fit_plan(self, record: RunRecord, sess: _Session) -> tuple[CrawlPlan | None, float]:
+    def _fit_plan(
+        self, record: RunRecord, sess: _Session, left_s: float | None
+    ) -> tuple[CrawlPlan | None, float]:
         """The session's plan and the bench time its crawl started.
 
         The firmware may first move the handles to the crawl's start pose, for as long as it
@@ -297,7 +307,9 @@ class ScenarioRun:
             log.warning("%s: no prediction for the session: %s", self.s.full_id, exc)
             return None, sess.start_s
         t = record.t_s
-        end = sess.abort_s if sess.abort_s is not None else math.inf
+        # fit on the crawl before any stop: a STOP or a fault changes what follows
+        ends = [e for e in (sess.abort_s, sess.stop_s, left_s) if e is not None]
+        end = min(ends) if ends else math.inf
         mask = (t >= sess.start_s) & (t <= end)
         if mask.sum() < 10:
             return None, sess.start_s
@@ -371,6 +383,7 @@ class ScenarioRun:
                 "support_fore_aft": step.support_fore_aft_m,
             }
             rig.hmi.set_setup(**{k: v for k, v in targets.items() if v is not None})
+            rig.host.send_now(rig.hmi, "hmi.setup")  # before any SETUP command can overtake it
         elif isinstance(step, HmiStep):
             self._hmi(rig, step)
         elif isinstance(step, WaitStep):
