@@ -63,6 +63,12 @@ REACTION_EVENT_KINDS = {
     "bus_fault": (BUS_FAULT_START,),
 }
 STOP_STATES = (State.STOPPING, State.FAULT, State.ESTOP_LATCHED)
+#: reaction to an immediate stop: the controller must also report one of these
+REACTION_STATES = {
+    "estop": (State.ESTOP_LATCHED,),
+    "drive_fault": (State.FAULT, State.ESTOP_LATCHED),
+    "bus_fault": (State.FAULT, State.ESTOP_LATCHED),
+}
 #: cycle_times: intervals starting in the first CYCLE_IGNORE_START_S of the record are ignored
 CYCLE_IGNORE_START_S = 0.5
 #: cycle_times / e2e: a fault window is widened by this much after its end (and two cycles)
@@ -235,27 +241,38 @@ def fk_check(record: RunRecord, check: Check) -> CheckResult:
 # -- the crawl's timing --------------------------------------------------------------------------
 
 
+def _stretch_starts(mask: BoolArray) -> list[int]:
+    return [int(i) for i in np.flatnonzero(mask & ~np.r_[False, mask[:-1]])]
+
+
 def full_speed_mask(record: RunRecord) -> BoolArray:
-    """Samples of the sessions at full speed: RUNNING in the controller timeline, less the
-    start ramp (``limits.ramp_s``); without a timeline, where both sides are predicted."""
+    """Samples of the sessions at full speed: predicted (on both sides), at least
+    ``limits.ramp_s`` after the start of the prediction (the plan's start ramp; an approach move
+    before it is no crawl), and RUNNING in the controller timeline (the stop ramp is STOPPING).
+    Without predictions, RUNNING less the ramp; without a timeline, the predictions less both
+    ramps."""
     t = record.t_s
-    tl = record.timeline
+    ramp = record.limits.ramp_s
+    pred = np.ones(len(t), dtype=bool)
+    for s in record.sides.values():
+        pred &= s.predicted
+    states = states_at_samples(record)
+    running = states == int(State.RUNNING)
+    have_tl = bool(len(record.timeline))
+    base = pred if pred.any() else running
     mask = np.zeros(len(t), dtype=bool)
-    if len(tl):
-        running = tl.state == int(State.RUNNING)
-        starts = np.flatnonzero(running & ~np.r_[False, running[:-1]])
-        for a in starts:
-            b = a
-            while b + 1 < len(tl) and running[b + 1]:
-                b += 1
-            t0 = tl.t_s[a] + record.limits.ramp_s
-            t1 = tl.t_s[b + 1] if b + 1 < len(tl) else tl.t_s[b]
-            mask |= (t >= t0) & (t < t1)
-    else:
-        pred = np.ones(len(t), dtype=bool)
-        for s in record.sides.values():
-            pred &= s.predicted
-        mask = pred
+    starts = _stretch_starts(base)
+    for k, i in enumerate(starts):
+        j = starts[k + 1] if k + 1 < len(starts) else len(t)
+        seg = np.zeros(len(t), dtype=bool)
+        seg[i:j] = base[i:j]
+        seg &= t >= t[i] + ramp
+        if not have_tl:
+            last = i + int(np.flatnonzero(base[i:j])[-1])
+            seg &= t <= t[last] - ramp
+        mask |= seg
+    if have_tl:
+        mask &= running
     return mask
 
 
@@ -611,9 +628,11 @@ def _sustained(mask: BoolArray, t: FloatArray, start: int, hold_s: float) -> int
             i += 1
             continue
         j = i
-        while j + 1 < n and mask[j + 1] and t[j + 1] - t[i] < hold_s:
+        while j + 1 < n and mask[j + 1]:
             j += 1
-        if t[j] - t[i] >= hold_s - 1e-9 or j == n - 1:
+            if t[j] - t[i] >= hold_s - 1e-9:
+                return i
+        if j == n - 1:
             return i
         i = j + 1
     return None
@@ -652,7 +671,10 @@ def reaction(record: RunRecord, check: Check) -> CheckResult:
     """Time (ms) from the event to the machine stopping.
 
     estop, drive_fault, bus_fault: to the handles being still (both grips slower than
-    STILL_SPEED_M_S for STILL_HOLD_S) or every servo drive disabled, whichever comes first.
+    STILL_SPEED_M_S for STILL_HOLD_S) or every servo drive disabled, whichever comes first, and
+    (with a controller timeline) to the controller reporting REACTION_STATES (estop_latched for
+    the e-stop: the plant cuts the drive power by itself, so only this shows the firmware saw
+    it), whichever is later.
     heartbeat_loss, force_cap (a controlled stop along the plan's ramp): to the controller
     reporting the stop (Controller_State stopping, fault or estop_latched) or the stop itself,
     and the handles must then be still within ``limits.ramp_s`` + STOP_RAMP_MARGIN_S.
@@ -689,6 +711,20 @@ def reaction(record: RunRecord, check: Check) -> CheckResult:
                         f"(allowed: the {record.limits.ramp_s:g} s ramp + "
                         f"{STOP_RAMP_MARGIN_S:g} s)"
                     )
+        if event not in CONTROLLED_STOP_EVENTS and len(tl) and math.isfinite(t_react):
+            want = [int(x) for x in REACTION_STATES[event]]
+            k = int(np.searchsorted(tl.t_s, ev.t_s, side="left"))
+            hits = [j for j in range(k, len(tl)) if tl.state[j] in want]
+            names = " or ".join(State(w).name.lower() for w in want)
+            if not hits and (t_react - ev.t_s) * 1e3 <= limit_ms:
+                failed = (
+                    f"the machine stopped ({how} {(t_react - ev.t_s) * 1e3:.0f} ms after "
+                    f"{ev.kind} at t={ev.t_s:.3f} s) but the controller never reported "
+                    f"{names}{_controller_change(record, ev.t_s)}"
+                )
+            elif hits and tl.t_s[hits[0]] > t_react:
+                t_react = float(tl.t_s[hits[0]])
+                how = f"{how} and the controller reported {names}"
         delay_ms = (t_react - ev.t_s) * 1e3
         if not math.isfinite(delay_ms):
             peak = _speed_after(record, start)

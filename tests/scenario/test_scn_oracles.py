@@ -230,6 +230,22 @@ def test_estop_reaction_disable_passes_and_ignored_fails() -> None:
     )
 
 
+def test_estop_power_cut_alone_is_not_the_firmware_reacting() -> None:
+    rec = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.01)
+    tl = rec.timeline
+    tl.state[tl.t_s >= 5.02] = State.FAULT  # latched a drive fault, never saw the e-stop
+    r = judge(rec, "reaction", event="estop", max_s=0.05)
+    assert_fails(
+        r,
+        "the machine stopped (drives disabled",
+        "controller never reported estop_latched",
+        "(controller running -> fault at +20 ms)",
+    )
+    tl.state[tl.t_s >= 5.04] = State.ESTOP_LATCHED  # latched, late
+    r = judge(rec, "reaction", event="estop", max_s=0.03)
+    assert_fails(r, "and the controller reported estop_latched", "> limit 30 ms")
+
+
 def test_heartbeat_loss_controlled_stop_and_ignored() -> None:
     good = stopping_record("heartbeat_loss_start", 5.0, stop="ramp", stop_delay_s=0.3)
     r = judge(good, "reaction", event="heartbeat_loss", max_s=0.5)
