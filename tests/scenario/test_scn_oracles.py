@@ -475,3 +475,19 @@ def test_velocity_limit_ignores_an_unpowered_arm() -> None:
     s.q_meas_rad[k:, 1] += 3 * DEG
     s.drives_enabled[k - 10 : k + 10] = False  # the e-stop cut the power: the arm dropped
     assert judge(rec, "velocity_limit", tol_pct=10.0).passed
+
+
+def test_phase_and_period_skip_an_approach_move_before_the_plan() -> None:
+    rec, _ = crawl_record(alternating=True, speed=2.0, tail_s=0.0)
+    # the controller was RUNNING from START_S but approached the start poses until t=4 s, and
+    # the runner predicts from there: the right handle's approach is no crawl
+    early = rec.t_s < 4.0
+    right = rec.sides["right"]
+    right.q_meas_rad[early & (rec.t_s >= 3.0), 0] += 20 * DEG
+    for s in rec.sides.values():
+        s.predicted[early] = False
+    r = judge(rec, "phase", expected_rad=math.pi, tol_rad=2 * DEG)
+    assert r.passed, r.message
+    for s in rec.sides.values():  # without the prediction the approach counts: phase is off
+        s.predicted[:] = False
+    assert not judge(rec, "phase", expected_rad=math.pi, tol_rad=2 * DEG).passed
