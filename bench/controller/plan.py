@@ -157,6 +157,16 @@ class CrawlPlan:
     def wave_time(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """tau(t) and its first two derivatives (vectorised over t)."""
         t = np.asarray(t, dtype=float)
+        if t.size == 1:
+            x = t.item()
+            if self.ramp_s <= x < self._stop_t:
+                # full speed (the controller's every cycle): what the general case's np.where
+                # calls pick there, computed alone
+                v = self.speed_scale
+                return np.asarray(v * (t - 0.5 * self.ramp_s)), np.full_like(t, v), np.zeros_like(t)
+        return self._wave_time(t)
+
+    def _wave_time(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         v, tr = self.speed_scale, self.ramp_s
         u_in = np.clip(t / tr, 0.0, 1.0)
         s_in, ds_in, _ = quintic_step(u_in)
