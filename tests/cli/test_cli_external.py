@@ -8,25 +8,51 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from bench.canbus.remote import RemoteServer
 
 SCENARIO = Path(__file__).parents[1] / "scenario" / "runs" / "external_sync.yaml"
 
 
+@pytest.mark.realtime
 def test_external_firmware_passes_a_passive_sync_scenario(tmp_path: Path) -> None:
     with RemoteServer(start_timeout_s=15) as server:
         firmware = subprocess.Popen(
-            [sys.executable, "-m", "bench.cli", "firmware", "--bus", server.spec,
-             "--duration", "120", "--status-timeout-ms", "500"],  # fmt: skip
+            [
+                sys.executable,
+                "-m",
+                "bench.cli",
+                "firmware",
+                "--bus",
+                server.spec,
+                "--duration",
+                "120",
+                "--status-timeout-ms",
+                "500",
+            ],  # fmt: skip
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
             text=True,
         )
         try:
             run = subprocess.run(
-                [sys.executable, "-m", "bench.cli", "run", str(SCENARIO), "--firmware",
-                 "external", "--clock", "realtime", "--bus", server.spec, "--report",
-                 str(tmp_path), "-q"],  # fmt: skip
+                [
+                    sys.executable,
+                    "-m",
+                    "bench.cli",
+                    "run",
+                    str(SCENARIO),
+                    "--firmware",
+                    "external",
+                    "--clock",
+                    "realtime",
+                    "--bus",
+                    server.spec,
+                    "--report",
+                    str(tmp_path),
+                    "-q",
+                ],  # fmt: skip
                 capture_output=True,
                 text=True,
                 timeout=180,

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from bench.canbus.remote import RemoteServer
 from bench.controller.states import Command, Mode, State
@@ -14,6 +15,7 @@ from bench.nodes.base import NodeConfig
 from bench.rig import BenchRig
 
 
+@pytest.mark.realtime
 def test_standalone_firmware_runs_a_session_over_the_remote_bus() -> None:
     with RemoteServer(start_timeout_s=15) as server:
         firmware = subprocess.Popen(
