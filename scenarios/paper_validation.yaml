@@ -3,14 +3,14 @@
 # The paper's validation (Wang, Xu et al. 2019, section 2, Figs. 3-5). Proves two things:
 # 1. over one full 24 s period of the eq. 4 trajectory (speed 1, one repetition) the joint angles
 #    computed by IK from the measured handle position differ from the patient's measured joint
-#    angles by no more than 3 deg (the paper's headline result, Fig. 5);
+#    angles by no more than 1 deg (the bench's bar; the paper's headline result, Fig. 5, is 3 deg);
 # 2. the paper's jtraj case, qa = [0 0 pi/2 pi/7 pi/6 0] to qb = [0 0 pi/2 pi/8 0 0] over
 #    t = 0:0.1:2, is a quintic with exact end points and zero boundary velocity and acceleration;
 #    its last three joints (shoulder, elbow, wrist) give the handle path of Fig. 3.
 name: paper_validation
 description: >-
   The paper's Fig. 5 result on the bench: over one 24 s eq. 4 period, IK of the measured handle
-  pose matches the measured joint angles within 3 deg; and the paper's jtraj qa->qb case.
+  pose matches the measured joint angles within 1 deg (the paper: 3 deg); and the paper's jtraj qa->qb case.
 seed: 0
 steps:
   - setup: {}
@@ -20,8 +20,8 @@ steps:
   - wait: {until: "cycles >= 1", timeout_s: 30}
   - wait: {until: ready, timeout_s: 5}
 checks:
-  - ik_consistency: {max_deg: 3.0}
-  - tracking: {max_deg: 3.0}
+  - ik_consistency: {max_deg: 1.0}  # the bench's bar; the paper reports at most 3 deg
+  - tracking: {max_deg: 1.0}
   - period: {expected_s: 24, tol_s: 0.05}
   - cycle_count: {expected: 1}
   - range_of_motion: {}
