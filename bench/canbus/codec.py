@@ -35,6 +35,7 @@ from bench.canbus.errors import (
     UnknownSignalError,
 )
 from bench.canbus.layout import IDENTITY, LINEAR, MessageLayout, layout_of
+from bench.canbus.virtual import new_message
 from bench.errors import BusError
 
 log = logging.getLogger(__name__)
@@ -266,12 +267,7 @@ class Codec:
     ) -> can.Message:
         """A ready-to-send :class:`can.Message` of ``name``."""
         spec = self._by_name.get(name) or self.spec(name)
-        return can.Message(
-            arbitration_id=spec.frame_id,
-            data=self.encode(name, values, counter),
-            is_extended_id=False,
-            timestamp=timestamp,
-        )
+        return new_message(spec.frame_id, self.encode(name, values, counter), timestamp)
 
     def clip(self, name: str, values: Mapping[str, float]) -> dict[str, float]:
         """``values`` saturated into the DBC ranges (for a node reporting a measurement)."""

@@ -24,10 +24,16 @@ def frame_bits(dlc: int, extended: bool = False) -> int:
     return g + 8 * n + 13 + (g + 8 * n - 1) // 4
 
 
+#: frame_bits for 0-8 data bytes, [11-bit ids, 29-bit ids]
+_BITS = tuple(tuple(frame_bits(n, ext) for n in range(9)) for ext in (False, True))
+
+
 def message_bits(msg: can.Message) -> int:
     if msg.is_error_frame:
         return 14 + 8 + 3  # error flag (6-12 bits, superposed) + delimiter + intermission
     dlc = 0 if msg.is_remote_frame else len(msg.data)
+    if 0 <= dlc <= 8:
+        return _BITS[bool(msg.is_extended_id)][dlc]
     return frame_bits(dlc, msg.is_extended_id)
 
 

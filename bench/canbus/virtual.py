@@ -50,6 +50,29 @@ def copy_message(msg: can.Message, timestamp: float, channel: Any, is_rx: bool) 
     return out
 
 
+def new_message(frame_id: int, data: bytes, timestamp: float) -> can.Message:
+    """``can.Message(arbitration_id=frame_id, data=data, is_extended_id=False,
+    timestamp=timestamp)``, every other field at the constructor's default."""
+    if not _FIELD_COPY:  # pragma: no cover - a python-can with other message fields
+        return can.Message(
+            arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=timestamp
+        )
+    out = can.Message.__new__(can.Message)
+    out.timestamp = timestamp
+    out.arbitration_id = frame_id
+    out.is_extended_id = False
+    out.is_remote_frame = False
+    out.is_error_frame = False
+    out.channel = None
+    out.data = bytearray(data)
+    out.dlc = len(out.data)
+    out.is_fd = False
+    out.is_rx = True
+    out.bitrate_switch = False
+    out.error_state_indicator = False
+    return out
+
+
 class FastVirtualBus(VirtualBus):
     """python-can's ``virtual`` interface, one cheap copy per receiver (see the module doc)."""
 

@@ -119,3 +119,25 @@ def test_a_closed_bus_refuses_to_send_and_receive(channel: str) -> None:
         bus.send(can.Message(arbitration_id=1))
     with pytest.raises(can.CanOperationError):
         bus.recv(timeout=0)
+
+
+def test_new_message_is_the_constructor_with_its_defaults() -> None:
+    from bench.canbus.virtual import new_message
+
+    for frame_id, data, ts in ((0x20, bytes(8), 1.25), (0x7FF, b"", 0.0), (0x1, b"\x01\x02", 9.0)):
+        ref = can.Message(arbitration_id=frame_id, data=data, is_extended_id=False, timestamp=ts)
+        mine = new_message(frame_id, data, ts)
+        assert _fields(mine) == _fields(ref) and type(mine.data) is bytearray
+
+
+def test_message_bits_table_matches_the_formula() -> None:
+    from bench.canbus.load import frame_bits, message_bits
+
+    for ext in (False, True):
+        for n in range(9):
+            msg = can.Message(arbitration_id=1, data=bytes(n), is_extended_id=ext)
+            assert message_bits(msg) == frame_bits(n, ext)
+        remote = can.Message(arbitration_id=1, is_remote_frame=True, dlc=5, is_extended_id=ext)
+        assert message_bits(remote) == frame_bits(0, ext)
+    assert message_bits(can.Message(is_error_frame=True)) == 25
+    assert message_bits(can.Message(data=bytes(64), is_fd=True)) == frame_bits(64, True)
