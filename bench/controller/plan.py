@@ -209,9 +209,23 @@ class CrawlPlan:
 
     def handle(self, t: ArrayLike, side: int) -> tuple[FloatArray, FloatArray]:
         """Handle pose [px, py, phi] in the chain frame and its velocity, at times t."""
+        t = np.asarray(t, dtype=float)
+        key: tuple[object, ...] | None = None
+        if t.size == 1:
+            # the controller asks for both sides at one time; in sync mode they are one answer
+            key = (
+                t.shape, t.tobytes(), self.phases_rad[side], self.arm, self.spec,
+                self.amplitude_scale, self.speed_scale, self.ramp_s, self._stop_t,
+                self._stop_tau, self._stop_rate, self._stop_len,
+            )  # fmt: skip
+            memo = getattr(self, "_handle_memo", None)
+            if memo is not None and memo[0] == key:
+                return memo[1].copy(), memo[2].copy()
         q, qd, _ = self.joints(t, side)
         pose = fk(self.arm, q)
         vel = np.einsum("...ij,...j->...i", jacobian(self.arm, q), qd)
+        if key is not None:
+            self._handle_memo = (key, pose.copy(), vel.copy())
         return pose, vel
 
 

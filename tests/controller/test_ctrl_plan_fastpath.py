@@ -46,3 +46,30 @@ def test_full_speed_is_where_the_shortcut_applies() -> None:
     many = np.linspace(-1.0, plan.duration_s + 1.0, 501)  # arrays take the general case
     for f, s in zip(plan.wave_time(many), plan._wave_time(many), strict=True):
         assert _same(f, s)
+
+
+def _fresh(plan: CrawlPlan, t: np.ndarray, side: int) -> tuple[np.ndarray, np.ndarray]:
+    if hasattr(plan, "_handle_memo"):
+        del plan._handle_memo
+    return plan.handle(t, side)
+
+
+@pytest.mark.parametrize("alternating", [False, True])
+def test_handle_memo_gives_what_a_fresh_computation_gives(alternating: bool) -> None:
+    rng = random.Random(int(alternating))
+    plan = CrawlPlan(DEV.arm, DEV.trajectory, 1.0, 2, alternating=alternating, ramp_s=2.0)
+    for i in range(300):
+        t = rng.uniform(-1.0, plan.duration_s + 1.0)
+        given = np.array([t]) if i % 3 else np.array(t)
+        if i == 150:
+            plan.request_stop(t)  # the plan changes under the memo
+        for side in (0, 1, 1, 0):
+            pose, vel = plan.handle(given, side)
+            ref_pose, ref_vel = _fresh(plan, given, side)
+            assert _same(pose, ref_pose) and _same(vel, ref_vel)
+            pose[...] = 99.0  # the caller's arrays are its own
+        again, _ = plan.handle(given, 0)
+        assert _same(again, _fresh(plan, given, 0)[0])
+    left, _ = plan.handle(np.array([7.0]), 0)
+    right, _ = plan.handle(np.array([7.0]), 1)
+    assert np.array_equal(left, right) != alternating
