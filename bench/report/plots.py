@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import logging
-import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -54,10 +53,15 @@ def plot_joints(path: str | Path, series: Timeseries, title: str = "") -> Path:
         meas = np.degrees(s.joints_measured_rad)
         for row, joint in enumerate(JOINT_NAMES):
             ax = axes[row][col]
-            ax.plot(t, pred[:, row], "--", label="predicted (IK)")
+            ax.plot(t, pred[:, row], "--", label="predicted")
             ax.plot(t, meas[:, row], "-", label="measured")
-            err = float(np.max(np.abs(pred[:, row] - meas[:, row]))) if len(t) else math.nan
-            ax.set_title(f"{side} {joint}: max |error| {err:.3g} deg", fontsize=9)
+            diff = np.abs(pred[:, row] - meas[:, row])
+            have = np.isfinite(diff)
+            if have.any():
+                title = f"{side} {joint}: max |error| {float(diff[have].max()):.3g} deg"
+            else:
+                title = f"{side} {joint}: no prediction"
+            ax.set_title(title, fontsize=9)
             ax.set_ylabel("angle (deg)")
             ax.grid(True, alpha=0.3)
             if row == len(JOINT_NAMES) - 1:
