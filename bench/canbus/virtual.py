@@ -104,7 +104,7 @@ class FastVirtualBus(VirtualBus):
         return super().recv(timeout)
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
-        if timeout is not None and timeout <= 0:
+        if timeout == 0:  # (a negative timeout goes on to the queue, which refuses it)
             self._check_if_open()
             q = self.queue
             if not q.queue:  # the queue's own deque: an empty one needs no lock
