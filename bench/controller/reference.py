@@ -91,7 +91,9 @@ class ControllerConfig:
     approach_speed_rot: float = 0.5  # rad/s (grip rotation)
     approach_accel_rot: float = 1.0  # rad/s^2
     range_tolerance_rad: float = 1e-6
-    joint_speed_limit_rad_s: float = 1.5
+    joint_speed_limit_rad_s: float = 1.5  # patient joints, on every crawl setpoint
+    max_accel_m_s2: float = 5.0  # handle axes, setpoint to setpoint
+    max_accel_rad_s2: float = 30.0
     resistance_damping_Ns_per_level: float = 8.0  # active mode: path damping per level
     active_mass_kg: float = 4.0  # active mode: virtual mass along the path
     active_dead_band_N: float = 5.0
@@ -173,6 +175,16 @@ class ReferenceController:
         self.errors: list[str] = []
         self._cycle_ns = to_ns(self.cfg.period_s)
         self._lost_logged: set[str] = set()
+        drives = self.device.machine.drives
+        self._speed_limits = np.array([
+            getattr(drives, axis.split(".")[1]).max_speed_rpm / 60.0
+            * getattr(drives, axis.split(".")[1]).transmission_per_rev
+            for axis in SERVO_AXES
+        ])  # fmt: skip
+        self._accel_limits = np.array([
+            self.cfg.max_accel_rad_s2 if axis.endswith("phi") else self.cfg.max_accel_m_s2
+            for axis in SERVO_AXES
+        ])  # fmt: skip
 
     # ---------------------------------------------------------------------------- helpers
     @property
@@ -610,12 +622,32 @@ class ReferenceController:
                     if not bool(res.ok):
                         problem = f"{side} arm setpoint {res.reason}"
                         break
+                    v = vel[3 * i : 3 * i + 3]
+                    qd = np.linalg.solve(jacobian(self.plan.arm, res.q), [v[0], -v[1], v[2]])
+                    if np.max(np.abs(qd)) > self.cfg.joint_speed_limit_rad_s:
+                        problem = (
+                            f"{side} arm setpoint joint speed {np.max(np.abs(qd)):.2f} rad/s "
+                            f"above {self.cfg.joint_speed_limit_rad_s:g} rad/s"
+                        )
+                        break
+            if not problem:
+                problem = self._rate_problem(vel)
         if problem:
             log.error("controller: %s at %.3f s", problem, now)
             self.errors.append(problem)
             self.sm.fail(FaultCode.RANGE, controlled=False)
             return False
         return True
+
+    def _rate_problem(self, vel: np.ndarray) -> str:
+        """A setpoint faster than its drive can go, or changing speed faster than allowed."""
+        acc = np.abs(vel - self.setpoint_vel) / self.cfg.period_s
+        for i, axis in enumerate(SERVO_AXES):
+            if abs(vel[i]) > self._speed_limits[i]:
+                return f"{axis} setpoint speed {abs(vel[i]):.3g} above {self._speed_limits[i]:.3g}"
+            if acc[i] > self._accel_limits[i]:
+                return f"{axis} setpoint acceleration {acc[i]:.3g} above {self._accel_limits[i]:g}"
+        return ""
 
     def _crawl_at(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """Handle axis positions of both sides at crawl time ``tau`` and their d/dtau."""
