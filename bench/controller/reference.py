@@ -51,7 +51,7 @@ from bench.controller.states import (
 )
 from bench.device import load_device
 from bench.device.model import ArmModel, Device, JointRanges, Range
-from bench.kinematics import crawl, fk, ik, jacobian
+from bench.kinematics import IKResult, crawl, fk, ik, jacobian
 from bench.nodes.codes import DriveCommand, DriveState, SetupCommand, StepperCommand
 from bench.plant.api import SERVO_AXES, SIDES
 
@@ -610,6 +610,7 @@ class ReferenceController:
             problem = "non-finite setpoint"
         else:
             h = self.device.machine.handle
+            ik_memo: tuple[bytes, IKResult] | None = None
             for i, side in enumerate(SIDES):
                 x, z, phi = pos[3 * i : 3 * i + 3]
                 if not (h.travel_x_m.contains(x, 1e-6) and h.travel_z_m.contains(z, 1e-6)
@@ -618,7 +619,10 @@ class ReferenceController:
                     break
                 if self.sm.state is State.RUNNING and now >= self.plan_t0 and self.plan:
                     pose = axes_to_pose(self.device, self.setup_pose, pos[3 * i : 3 * i + 3])
-                    res = ik(self.plan.arm, pose)
+                    key = pose.tobytes()  # in sync mode both sides ask the same: solve once
+                    if ik_memo is None or ik_memo[0] != key:
+                        ik_memo = (key, ik(self.plan.arm, pose))
+                    res = ik_memo[1]
                     if not bool(res.ok):
                         problem = f"{side} arm setpoint {res.reason}"
                         break
