@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from firmware_process import FirmwareProcess
 
 from bench.canbus.remote import RemoteServer
 
@@ -17,49 +18,15 @@ SCENARIO = Path(__file__).parents[1] / "scenario" / "runs" / "external_sync.yaml
 
 @pytest.mark.realtime
 def test_external_firmware_passes_a_passive_sync_scenario(tmp_path: Path) -> None:
-    with RemoteServer(start_timeout_s=15) as server:
-        firmware = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "bench.cli",
-                "firmware",
-                "--bus",
-                server.spec,
-                "--duration",
-                "120",
-                "--status-timeout-ms",
-                "500",
-            ],  # fmt: skip
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
+    with RemoteServer(start_timeout_s=15) as server, FirmwareProcess(server.spec) as firmware:
+        run = subprocess.run(
+            [sys.executable, "-m", "bench.cli", "run", str(SCENARIO), "--firmware", "external",
+             "--clock", "realtime", "--bus", server.spec, "--report", str(tmp_path), "-q"],
+            capture_output=True,
             text=True,
-        )
-        try:
-            run = subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "bench.cli",
-                    "run",
-                    str(SCENARIO),
-                    "--firmware",
-                    "external",
-                    "--clock",
-                    "realtime",
-                    "--bus",
-                    server.spec,
-                    "--report",
-                    str(tmp_path),
-                    "-q",
-                ],  # fmt: skip
-                capture_output=True,
-                text=True,
-                timeout=180,
-            )
-        finally:
-            firmware.terminate()
-            fw_out, _ = firmware.communicate(timeout=20)
+            timeout=180,
+        )  # fmt: skip
+    fw_out = firmware.output
     report = json.loads((tmp_path / "report.json").read_text())
     [scenario] = report["scenarios"]
     print(f"\nexternal firmware: {scenario['name']} passed={scenario['passed']}, "
