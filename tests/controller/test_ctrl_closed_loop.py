@@ -163,7 +163,7 @@ def test_hmi_heartbeat_loss_stops_within_its_deadline() -> None:
         rig.injector.add(FaultSpec("drop", "HMI_Heartbeat", lost, math.inf))
         rig.run_until(lambda: ctrl.state is State.FAULT, 5.0, "fault after heartbeat loss")
         stopped = rig.now_s - lost
-        deadline = ctrl.cfg.hmi_timeout_s + 0.1 + ctrl.cfg.ramp_s
+        deadline = ctrl.cfg.hmi_timeout_s + ctrl.cfg.safety_ramp_s + 0.1  # detect, ramp, settle
         print(f"\nHMI heartbeat loss: stopped {stopped:.3f} s after the last heartbeat "
               f"(deadline {deadline:.1f} s)")  # fmt: skip
         assert ctrl.sm.fault is FaultCode.HMI_HEARTBEAT
