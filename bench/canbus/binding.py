@@ -210,11 +210,16 @@ def _check_roles(
         if sig not in spec.signals:
             raise doc.error(
                 f"message '{msg}' has no signal '{sig}'{_hint(sig, spec.signals)} "
-                f"(signals: {', '.join(spec.signals)})", kp)
+                f"(signals: {', '.join(spec.signals)})",
+                kp,
+            )
         if sig in (spec.counter, spec.crc):
             what = "CRC" if sig == spec.crc else "counter"
-            raise doc.error(f"'{target}' is the message's E2E {what}; it is filled by the codec,"
-                            " not bound to a role", kp)
+            raise doc.error(
+                f"'{target}' is the message's E2E {what}; it is filled by the codec,"
+                " not bound to a role",
+                kp,
+            )
         out[role] = (msg, sig)
     missing = [r for r, req in ROLES.items() if req and r not in out]
     if missing:

@@ -34,8 +34,9 @@ def budget(codec: Codec) -> list[BudgetLine]:
     for m in sorted(codec.messages, key=lambda m: m.frame_id):
         bits = frame_bits(m.dlc, m.dbc.is_extended_frame)
         rate = bits / m.cycle_s if m.cycle_s else 0.0
-        out.append(BudgetLine(m.name, m.frame_id, m.dlc, m.cycle_s, bits, rate,
-                              ",".join(m.senders)))
+        out.append(
+            BudgetLine(m.name, m.frame_id, m.dlc, m.cycle_s, bits, rate, ",".join(m.senders))
+        )
     return out
 
 
@@ -47,27 +48,37 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="bench can-budget", description=__doc__.splitlines()[0])
     p.add_argument("--dbc", default=None, help="DBC file (default: assets/trainer.dbc)")
     p.add_argument("--bitrate", type=int, default=DEFAULT_BITRATE, help="bit/s (default 1000000)")
-    p.add_argument("--limit", type=float, default=DEFAULT_LIMIT * 100,
-                   help="maximum allowed load in percent (default 50)")
+    p.add_argument(
+        "--limit",
+        type=float,
+        default=DEFAULT_LIMIT * 100,
+        help="maximum allowed load in percent (default 50)",
+    )
     args = p.parse_args(argv)
     codec = Codec(args.dbc)
     lines = budget(codec)
     print(f"bus-load budget of {codec.path}, protocol {'.'.join(map(str, codec.protocol_version))}")
     print(f"bitrate {args.bitrate} bit/s, worst-case bit stuffing, 11-bit ids\n")
-    print(f"{'id':>5}  {'message':<26} {'sender':<16} {'dlc':>3} {'cycle':>8} {'bits':>5} "
-          f"{'bit/s':>9} {'load':>7}")
+    print(
+        f"{'id':>5}  {'message':<26} {'sender':<16} {'dlc':>3} {'cycle':>8} {'bits':>5} "
+        f"{'bit/s':>9} {'load':>7}"
+    )
     total = 0.0
     for ln in lines:
         cyc = f"{ln.cycle_s * 1000:g} ms" if ln.cycle_s else "event"
         share = ln.bits_per_s / args.bitrate
         total += ln.bits_per_s
-        print(f"0x{ln.frame_id:03X}  {ln.name:<26} {ln.sender:<16} {ln.dlc:>3} {cyc:>8} "
-              f"{ln.bits:>5} {ln.bits_per_s:>9.0f} {share * 100:>6.2f}%")
+        print(
+            f"0x{ln.frame_id:03X}  {ln.name:<26} {ln.sender:<16} {ln.dlc:>3} {cyc:>8} "
+            f"{ln.bits:>5} {ln.bits_per_s:>9.0f} {share * 100:>6.2f}%"
+        )
     load = total / args.bitrate
     n_cyclic = sum(1 for ln in lines if ln.cycle_s)
     verdict = "OK" if load * 100 <= args.limit else "OVER BUDGET"
-    print(f"\ntotal {n_cyclic} cyclic messages: {total:.0f} bit/s = {load * 100:.2f} % "
-          f"of {args.bitrate} bit/s (limit {args.limit:g} %): {verdict}")
+    print(
+        f"\ntotal {n_cyclic} cyclic messages: {total:.0f} bit/s = {load * 100:.2f} % "
+        f"of {args.bitrate} bit/s (limit {args.limit:g} %): {verdict}"
+    )
     events = [ln.name for ln in lines if not ln.cycle_s]
     if events:
         print(f"event-driven, not in the total: {', '.join(events)}")

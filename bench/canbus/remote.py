@@ -59,9 +59,17 @@ class RemoteServer:
 
     def start(self) -> RemoteServer:
         cmd = [
-            sys.executable, "-m", "can_remote",
-            "-i", self.interface, "-c", self.channel,
-            "-H", self.host, "-p", str(self.port),
+            sys.executable,
+            "-m",
+            "can_remote",
+            "-i",
+            self.interface,
+            "-c",
+            self.channel,
+            "-H",
+            self.host,
+            "-p",
+            str(self.port),
         ]
         env = dict(os.environ, PYTHONUNBUFFERED="1")
         self._proc = subprocess.Popen(
@@ -78,8 +86,9 @@ class RemoteServer:
             except OSError:
                 time.sleep(0.05)
         self.stop()
-        raise BusError(f"python-can-remote server did not listen on {self.url} "
-                       f"within {self.start_timeout_s} s")
+        raise BusError(
+            f"python-can-remote server did not listen on {self.url} within {self.start_timeout_s} s"
+        )
 
     def output(self) -> str:
         """What the server printed so far (for error reports)."""

@@ -20,7 +20,19 @@ from bench.nodes.setup import SetupNode
 from bench.nodes.stepper import StepperNode
 
 __all__ = [
-    "BenchClock", "DriveCommand", "DriveNode", "DriveState", "FaultCode", "ForceSensorNode",
-    "Node", "NodeConfig", "NodeHost", "NodeState", "Rig", "SafetyNode", "SetupNode",
-    "StepperNode", "default_nodes",
+    "BenchClock",
+    "DriveCommand",
+    "DriveNode",
+    "DriveState",
+    "FaultCode",
+    "ForceSensorNode",
+    "Node",
+    "NodeConfig",
+    "NodeHost",
+    "NodeState",
+    "Rig",
+    "SafetyNode",
+    "SetupNode",
+    "StepperNode",
+    "default_nodes",
 ]

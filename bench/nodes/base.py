@@ -68,8 +68,9 @@ class Node:
     #: DBC node name (for logs), set by the subclass
     name: str = "node"
 
-    def __init__(self, role: str, plant: Plant, binding: Binding,
-                 config: NodeConfig | None = None) -> None:
+    def __init__(
+        self, role: str, plant: Plant, binding: Binding, config: NodeConfig | None = None
+    ) -> None:
         self.role = role
         self.plant = plant
         self.binding = binding

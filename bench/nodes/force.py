@@ -15,8 +15,9 @@ if TYPE_CHECKING:
 class ForceSensorNode(Node):
     """Sends the plant's handle force; OverRange when a value saturates the signal range."""
 
-    def __init__(self, side: str, plant: Plant, binding: Binding,
-                 config: NodeConfig | None = None) -> None:
+    def __init__(
+        self, side: str, plant: Plant, binding: Binding, config: NodeConfig | None = None
+    ) -> None:
         super().__init__(f"{side}.force", plant, binding, config)
         self.side = side
         self._msg = binding.message(f"{side}.force.reading.fx")

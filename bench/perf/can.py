@@ -47,8 +47,9 @@ class IdealPlant:
         self._pos.update({a: 1.2 for a in SERVO_AXES if a.endswith("_x")})
         self._pos.update({a: 0.5 for a in SERVO_AXES if a.endswith("_z")})
         self._pos.update({a: 3.0 for a in SERVO_AXES if a.endswith("_phi")})
-        self._pos.update({"setup.bed_lift": 0.55, "setup.support_height": 0.2,
-                          "setup.support_fore_aft": 0.9})
+        self._pos.update(
+            {"setup.bed_lift": 0.55, "setup.support_height": 0.2, "setup.support_fore_aft": 0.9}
+        )
         self._on = dict.fromkeys(ALL_AXES, False)
         self._steps = 0
 
@@ -110,18 +111,48 @@ def run(
     plan: list[tuple[str, int, dict[str, float]]] = []
     for axis in SERVO_AXES:
         pos = plant.read(axis).position
-        plan.append((binding.message(f"{axis}.setpoint.position"), 0, {
-            f"{axis}.setpoint.command": DriveCommand.SHUTDOWN,
-            f"{axis}.setpoint.position": pos, f"{axis}.setpoint.velocity": 0.0}))
-    plan.append((binding.message("tail.bend.command.target"), 0, {
-        "tail.bend.command.command": StepperCommand.ENABLE, "tail.bend.command.target": 0.05}))
-    plan.append((binding.message("setup.command.command"), 0, {
-        "setup.command.command": SetupCommand.MOVE, "setup.command.bed_lift": 0.6,
-        "setup.command.support_height": 0.2, "setup.command.support_fore_aft": 0.9}))
+        plan.append(
+            (
+                binding.message(f"{axis}.setpoint.position"),
+                0,
+                {
+                    f"{axis}.setpoint.command": DriveCommand.SHUTDOWN,
+                    f"{axis}.setpoint.position": pos,
+                    f"{axis}.setpoint.velocity": 0.0,
+                },
+            )
+        )
+    plan.append(
+        (
+            binding.message("tail.bend.command.target"),
+            0,
+            {"tail.bend.command.command": StepperCommand.ENABLE, "tail.bend.command.target": 0.05},
+        )
+    )
+    plan.append(
+        (
+            binding.message("setup.command.command"),
+            0,
+            {
+                "setup.command.command": SetupCommand.MOVE,
+                "setup.command.bed_lift": 0.6,
+                "setup.command.support_height": 0.2,
+                "setup.command.support_fore_aft": 0.9,
+            },
+        )
+    )
     plan.append((binding.message("hmi.session.command"), 0, {"hmi.session.command": 0}))
-    plan.append((binding.message("controller.protocol.major"), 0, {
-        "controller.protocol.major": major, "controller.protocol.minor": minor,
-        "controller.protocol.patch": patch}))
+    plan.append(
+        (
+            binding.message("controller.protocol.major"),
+            0,
+            {
+                "controller.protocol.major": major,
+                "controller.protocol.minor": minor,
+                "controller.protocol.patch": patch,
+            },
+        )
+    )
     schedule = [
         _Tx(msg, to_ns(codec.spec(msg).cycle_s or 0.1), 0, binding.to_signals(roles)[msg])
         for msg, _, roles in plan
@@ -145,18 +176,24 @@ def run(
     ctrl.poll()
     wall = time.perf_counter() - t0
     frames = ctrl.stats.sent + host.port.stats.sent
-    lost = (ctrl.stats.sent - host.port.stats.accepted) + (host.port.stats.sent
-                                                            - ctrl.stats.accepted)
+    lost = (ctrl.stats.sent - host.port.stats.accepted) + (
+        host.port.stats.sent - ctrl.stats.accepted
+    )
     rejected = ctrl.stats.rejected_total + host.port.stats.rejected_total
     drives = [n for n in host.nodes if isinstance(n, DriveNode)]
     enabled = sum(1 for n in drives if n.state == DriveState.OPERATION_ENABLED)
     host.close()
     ctrl.close()
     return {
-        "frames": frames, "wall_s": wall, "fps": frames / wall if wall > 0 else 0.0,
-        "lost": lost, "rejected": rejected, "bench_s": clock.now_s,
+        "frames": frames,
+        "wall_s": wall,
+        "fps": frames / wall if wall > 0 else 0.0,
+        "lost": lost,
+        "rejected": rejected,
+        "bench_s": clock.now_s,
         "realtime_factor": clock.now_s / wall if wall > 0 else 0.0,
-        "drives_enabled": enabled, "node_errors": sum(host.node_errors.values()),
+        "drives_enabled": enabled,
+        "node_errors": sum(host.node_errors.values()),
     }
 
 
@@ -168,12 +205,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--target", type=float, default=TARGET_FPS, help="frames/s to reach")
     args = p.parse_args(argv)
     r = run(args.duration, args.dt, args.bus)
-    print(f"frames {r['frames']:.0f} in {r['wall_s']:.3f} s wall for {r['bench_s']:.3f} s "
-          f"bench time ({r['realtime_factor']:.1f}x real time)")
+    print(
+        f"frames {r['frames']:.0f} in {r['wall_s']:.3f} s wall for {r['bench_s']:.3f} s "
+        f"bench time ({r['realtime_factor']:.1f}x real time)"
+    )
     print(f"sustained {r['fps']:.0f} frames/s through codec + nodes (target {args.target:.0f})")
-    print(f"lost {r['lost']:.0f}, rejected {r['rejected']:.0f}, "
-          f"node errors {r['node_errors']:.0f}, "
-          f"drives enabled {r['drives_enabled']:.0f}/{len(SERVO_AXES)}")
+    print(
+        f"lost {r['lost']:.0f}, rejected {r['rejected']:.0f}, "
+        f"node errors {r['node_errors']:.0f}, "
+        f"drives enabled {r['drives_enabled']:.0f}/{len(SERVO_AXES)}"
+    )
     ok = r["fps"] >= args.target and r["lost"] == 0 and r["rejected"] == 0
     print("OK" if ok else "BELOW TARGET" if r["lost"] == 0 else "FRAMES LOST")
     return 0 if ok else 1
@@ -181,4 +222,3 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
-

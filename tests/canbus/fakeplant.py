@@ -20,16 +20,27 @@ from bench.plant.api import (
 )
 
 HOME = {
-    "left.handle_x": 1.2, "left.handle_z": 0.5, "left.handle_phi": 3.0,
-    "right.handle_x": 1.2, "right.handle_z": 0.5, "right.handle_phi": 3.0,
+    "left.handle_x": 1.2,
+    "left.handle_z": 0.5,
+    "left.handle_phi": 3.0,
+    "right.handle_x": 1.2,
+    "right.handle_z": 0.5,
+    "right.handle_phi": 3.0,
     "tail.bend": 0.0,
-    "setup.bed_lift": 0.55, "setup.support_height": 0.20, "setup.support_fore_aft": 0.90,
+    "setup.bed_lift": 0.55,
+    "setup.support_height": 0.20,
+    "setup.support_fore_aft": 0.90,
 }
 TRAVEL = {
-    "left.handle_x": (0.8, 1.6), "left.handle_z": (0.05, 1.0), "left.handle_phi": (1.05, 5.06),
-    "right.handle_x": (0.8, 1.6), "right.handle_z": (0.05, 1.0), "right.handle_phi": (1.05, 5.06),
+    "left.handle_x": (0.8, 1.6),
+    "left.handle_z": (0.05, 1.0),
+    "left.handle_phi": (1.05, 5.06),
+    "right.handle_x": (0.8, 1.6),
+    "right.handle_z": (0.05, 1.0),
+    "right.handle_phi": (1.05, 5.06),
     "tail.bend": (-0.26, 0.26),
-    "setup.bed_lift": (0.40, 0.70), "setup.support_height": (0.15, 0.25),
+    "setup.bed_lift": (0.40, 0.70),
+    "setup.support_height": (0.15, 0.25),
     "setup.support_fore_aft": (0.75, 1.05),
 }
 
@@ -107,8 +118,9 @@ class FakePlant:
             status |= DriveStatus.DISABLED
         if ax.fault != DriveFault.NONE:
             status |= DriveStatus.FAULT
-        return AxisReading(ax.position, ax.velocity, ax.effort, round(ax.position * 1e5),
-                           status, ax.fault)
+        return AxisReading(
+            ax.position, ax.velocity, ax.effort, round(ax.position * 1e5), status, ax.fault
+        )
 
     def force(self, side: str) -> ForceReading:
         return self.forces[side]

@@ -36,8 +36,17 @@ def main() -> int:
         print("READY", flush=True)
         host.run_realtime(args.duration, 0.001)
         s = host.port.stats
-        print(json.dumps({"received": s.received, "accepted": s.accepted, "sent": s.sent,
-                          "rejected": dict(s.rejected)}), flush=True)
+        print(
+            json.dumps(
+                {
+                    "received": s.received,
+                    "accepted": s.accepted,
+                    "sent": s.sent,
+                    "rejected": dict(s.rejected),
+                }
+            ),
+            flush=True,
+        )
     return 0
 
 

@@ -46,11 +46,14 @@ def test_unknown_role_names_file_and_line(tmp_path: Path) -> None:
 
 
 def test_unknown_message_names_file_and_line(tmp_path: Path) -> None:
-    text = DEFAULT.replace("right.handle_z.status.torque: RightHandleZ_Status.Torque",
-                           "right.handle_z.status.torque: RightHandleZ_Statu.Torque")
+    text = DEFAULT.replace(
+        "right.handle_z.status.torque: RightHandleZ_Status.Torque",
+        "right.handle_z.status.torque: RightHandleZ_Statu.Torque",
+    )
     p = _write(tmp_path, text)
-    with pytest.raises(InputError, match=re.escape(
-            f"{p}:{_line_of(text, 'RightHandleZ_Statu.')}:")) as err:
+    with pytest.raises(
+        InputError, match=re.escape(f"{p}:{_line_of(text, 'RightHandleZ_Statu.')}:")
+    ) as err:
         load_binding(p)
     assert "unknown message 'RightHandleZ_Statu'" in str(err.value)
 
@@ -89,12 +92,17 @@ def test_a_firmware_teams_own_dbc_is_used_without_code_changes(tmp_path: Path) -
     dbc = dbc.replace("LeftHandleX_Setpoint", "DRV_L1_CMD")
     block = re.search(r"BO_ 32 DRV_L1_CMD:.*?\n\n", dbc, re.S)
     assert block is not None
-    new_block = (block.group(0).replace("SG_ Position ", "SG_ TargetPos ")
-                 .replace("SG_ Counter ", "SG_ AliveCtr ").replace("SG_ CRC ", "SG_ Chk "))
+    new_block = (
+        block.group(0)
+        .replace("SG_ Position ", "SG_ TargetPos ")
+        .replace("SG_ Counter ", "SG_ AliveCtr ")
+        .replace("SG_ CRC ", "SG_ Chk ")
+    )
     dbc = dbc.replace(block.group(0), new_block)
     dbc = dbc.replace("CM_ SG_ 32 Position", "CM_ SG_ 32 TargetPos")
-    dbc = dbc.replace("CM_ SG_ 32 Counter", "CM_ SG_ 32 AliveCtr").replace("CM_ SG_ 32 CRC",
-                                                                           "CM_ SG_ 32 Chk")
+    dbc = dbc.replace("CM_ SG_ 32 Counter", "CM_ SG_ 32 AliveCtr").replace(
+        "CM_ SG_ 32 CRC", "CM_ SG_ 32 Chk"
+    )
     fw = tmp_path / "firmware.dbc"
     fw.write_text(dbc, encoding="utf-8")
     text = DEFAULT.replace("LeftHandleX_Setpoint.Position", "DRV_L1_CMD.TargetPos")
@@ -116,8 +124,10 @@ def test_a_firmware_teams_own_dbc_is_used_without_code_changes(tmp_path: Path) -
     clock = BenchClock()
     ch = f"virtual:fw-{tmp_path.name}"
     plant = FakePlant()
-    with NodeHost(open_bus(ch), plant, clock, b) as host, \
-            CanPort(open_bus(ch), b.codec, clock) as ctrl:
+    with (
+        NodeHost(open_bus(ch), plant, clock, b) as host,
+        CanPort(open_bus(ch), b.codec, clock) as ctrl,
+    ):
         for i in range(200):
             if i % 5 == 0:
                 cmd = 1 if i < 20 else 3

@@ -22,8 +22,11 @@ def test_parse_spec() -> None:
 
 def test_virtual_bus_carries_frames_with_bench_timestamps(channel: str) -> None:
     with open_bus(f"virtual:{channel}") as a, open_bus(f"virtual:{channel}") as b:
-        a.send(can.Message(arbitration_id=0x123, data=b"\x01\x02", is_extended_id=False,
-                           timestamp=12.5))
+        a.send(
+            can.Message(
+                arbitration_id=0x123, data=b"\x01\x02", is_extended_id=False, timestamp=12.5
+            )
+        )
         msg = b.recv(timeout=1.0)
         assert msg is not None and msg.arbitration_id == 0x123 and msg.timestamp == 12.5
         assert b.recv(timeout=0) is None
@@ -60,8 +63,10 @@ def test_socketcan_without_interface_says_how_to_get_one() -> None:
 
 @pytest.mark.parametrize(
     ("stderr", "hint"),
-    [("Error: Unknown device type.", "this kernel has no vcan module"),
-     ("RTNETLINK answers: Operation not permitted", "needs root or CAP_NET_ADMIN")],
+    [
+        ("Error: Unknown device type.", "this kernel has no vcan module"),
+        ("RTNETLINK answers: Operation not permitted", "needs root or CAP_NET_ADMIN"),
+    ],
 )
 def test_vcan_up_explains_why_it_cannot(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], stderr: str, hint: str
@@ -88,8 +93,9 @@ def test_vcan_up_explains_why_it_cannot(
     assert ["ip", "link", "add", "dev", "vcan7", "type", "vcan"] in calls
 
 
-def test_vcan_up_brings_the_interface_up(monkeypatch: pytest.MonkeyPatch,
-                                         capsys: pytest.CaptureFixture[str]) -> None:
+def test_vcan_up_brings_the_interface_up(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     import subprocess
 
     from bench.canbus import vcan
@@ -106,8 +112,10 @@ def test_vcan_up_brings_the_interface_up(monkeypatch: pytest.MonkeyPatch,
     monkeypatch.setattr(vcan.sys, "platform", "linux")
     assert vcan_main([]) == 0
     assert "vcan0 is up" in capsys.readouterr().out
-    assert calls[-2:] == [["ip", "link", "add", "dev", "vcan0", "type", "vcan"],
-                          ["ip", "link", "set", "up", "vcan0"]]
+    assert calls[-2:] == [
+        ["ip", "link", "add", "dev", "vcan0", "type", "vcan"],
+        ["ip", "link", "set", "up", "vcan0"],
+    ]
 
 
 @pytest.mark.vcan
@@ -116,8 +124,10 @@ def test_socketcan_vcan0_round_trip() -> None:
         pytest.skip("no vcan0 on this host (run 'bench vcan-up'; this kernel may lack vcan)")
     codec = default_codec()
     clock = BenchClock()
-    with CanPort(open_bus("socketcan:vcan0"), codec, clock) as a, \
-            CanPort(open_bus("socketcan:vcan0"), codec, clock) as b:
+    with (
+        CanPort(open_bus("socketcan:vcan0"), codec, clock) as a,
+        CanPort(open_bus("socketcan:vcan0"), codec, clock) as b,
+    ):
         a.send("LeftHandleX_Setpoint", {"Command": 3, "Position": 1.2})
         frames = []
         for _ in range(100):

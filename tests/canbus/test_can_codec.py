@@ -76,8 +76,11 @@ def test_round_trip_with_random_in_range_values(name: str) -> None:
 def test_out_of_range_value_names_message_and_signal(name: str) -> None:
     spec = CODEC.spec(name)
     sig = _payload_signals(spec)[-1]
-    for bad in (sig.maximum + max(sig.scale, 1e-3) * 10, sig.minimum - max(sig.scale, 1e-3) * 10,
-                float("nan")):
+    for bad in (
+        sig.maximum + max(sig.scale, 1e-3) * 10,
+        sig.minimum - max(sig.scale, 1e-3) * 10,
+        float("nan"),
+    ):
         with pytest.raises(RangeError) as err:
             CODEC.encode(name, {sig.name: bad}, 0)
         assert err.value.message == name and err.value.signal == sig.name

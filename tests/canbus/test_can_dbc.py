@@ -29,10 +29,31 @@ def test_every_message_and_signal_has_a_comment_and_a_cycle_time() -> None:
 
 
 def test_physical_signals_have_units() -> None:
-    unitless = {"CRC", "Counter", "Command", "State", "Mode", "FaultCode", "NodeState", "Status",
-                "SafetyState", "Reason", "Major", "Minor", "Patch", "ProtocolMajor",
-                "ProtocolMinor", "EStopPressed", "EStopLatched", "StoActive", "LimitSwitches",
-                "LostSteps", "AtTarget", "Accepted", "Sequence"}
+    unitless = {
+        "CRC",
+        "Counter",
+        "Command",
+        "State",
+        "Mode",
+        "FaultCode",
+        "NodeState",
+        "Status",
+        "SafetyState",
+        "Reason",
+        "Major",
+        "Minor",
+        "Patch",
+        "ProtocolMajor",
+        "ProtocolMinor",
+        "EStopPressed",
+        "EStopLatched",
+        "StoActive",
+        "LimitSwitches",
+        "LostSteps",
+        "AtTarget",
+        "Accepted",
+        "Sequence",
+    }
     for m in CODEC.messages:
         for s in m.dbc.signals:
             if s.name not in unitless:
@@ -47,8 +68,11 @@ def test_safety_relevant_messages_carry_counter_and_crc() -> None:
             assert m.counter == "Counter" and m.crc == "CRC" and m.crc_byte == 0, m.name
     for axis in SERVO_AXES:  # setpoints and status of every drive are protected
         side, joint = axis.split(".")
-        node = side.capitalize() + "Handle" + {"handle_x": "X", "handle_z": "Z",
-                                                "handle_phi": "Phi"}[joint]
+        node = (
+            side.capitalize()
+            + "Handle"
+            + {"handle_x": "X", "handle_z": "Z", "handle_phi": "Phi"}[joint]
+        )
         for kind in ("Setpoint", "Status"):
             spec = CODEC.spec(f"{node}_{kind}")
             assert spec.protected and spec.cycle_s == 0.005
@@ -79,14 +103,28 @@ def test_generated_c_source_compiles(tmp_path: Path) -> None:
         pytest.skip("gcc is not installed")
     res = subprocess.run(
         [sys.executable, "-m", "cantools", "generate_c_source", str(DBC), "-o", str(tmp_path)],
-        capture_output=True, text=True, timeout=60,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert res.returncode == 0, res.stderr
     src = tmp_path / "trainer.c"
     assert src.is_file() and (tmp_path / "trainer.h").is_file()
     res = subprocess.run(
-        [gcc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-c", str(src), "-o",
-         str(tmp_path / "trainer.o")],
-        capture_output=True, text=True, timeout=60, cwd=tmp_path,
+        [
+            gcc,
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-c",
+            str(src),
+            "-o",
+            str(tmp_path / "trainer.o"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tmp_path,
     )
     assert res.returncode == 0, res.stderr

@@ -40,9 +40,19 @@ def test_setpoints_and_status_across_processes() -> None:
     codec = default_codec()
     with RemoteServer(start_timeout_s=15) as server:
         nodes = subprocess.Popen(
-            [sys.executable, str(HERE / "remote_nodes.py"), "--bus", server.spec,
-             "--duration", "20", "--nodes", "left.handle_x,safety"],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            [
+                sys.executable,
+                str(HERE / "remote_nodes.py"),
+                "--bus",
+                server.spec,
+                "--duration",
+                "20",
+                "--nodes",
+                "left.handle_x,safety",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
         )
         try:
             _wait_ready(nodes, 20)
@@ -65,8 +75,10 @@ def test_setpoints_and_status_across_processes() -> None:
                         if f.ok and f.name == "LeftHandleX_Status":
                             statuses += 1
                             last = f.decoded.values if f.decoded else last
-                    if (last.get("State") == DriveState.OPERATION_ENABLED
-                            and abs(last.get("Position", 0.0) - target) < 1e-3):
+                    if (
+                        last.get("State") == DriveState.OPERATION_ENABLED
+                        and abs(last.get("Position", 0.0) - target) < 1e-3
+                    ):
                         break
                     time.sleep(0.001)
                 assert last, "no drive status arrived from the nodes process"

@@ -15,14 +15,20 @@ SETPOINT = {"left.handle_x": "LeftHandleX_Setpoint", "right.handle_phi": "RightH
 
 
 class Bench:
-    def __init__(self, spec: str, config: NodeConfig | None = None,
-                 ctrl_faults: Iterable[FaultSpec] = ()) -> None:
+    def __init__(
+        self, spec: str, config: NodeConfig | None = None, ctrl_faults: Iterable[FaultSpec] = ()
+    ) -> None:
         self.clock = BenchClock()
         self.plant = FakePlant()
         self.host = NodeHost(open_bus(spec), self.plant, self.clock, config=config)
         self.codec = self.host.codec
-        self.ctrl = CanPort(open_bus(spec), self.codec, self.clock, name="ctrl",
-                            injector=FaultInjector(self.codec, ctrl_faults))
+        self.ctrl = CanPort(
+            open_bus(spec),
+            self.codec,
+            self.clock,
+            name="ctrl",
+            injector=FaultInjector(self.codec, ctrl_faults),
+        )
         self.last: dict[str, dict[str, float]] = {}
         self.seen: Counter[str] = Counter()
         self.frames: list[RxFrame] = []
@@ -38,8 +44,9 @@ class Bench:
         self.periodic.pop(message, None)
         self._due.pop(message, None)
 
-    def drive(self, cmd: DriveCommand, position: float = 1.25,
-              message: str = "LeftHandleX_Setpoint") -> None:
+    def drive(
+        self, cmd: DriveCommand, position: float = 1.25, message: str = "LeftHandleX_Setpoint"
+    ) -> None:
         self.every(message, {"Command": int(cmd), "Position": position})
 
     def step(self, n: int = 1, dt_s: float = 0.001) -> None:

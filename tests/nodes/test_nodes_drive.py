@@ -50,8 +50,11 @@ def test_full_cia402_sequence_and_the_plant_follows(bench: Bench) -> None:
     bench.drive(C.ENABLE_OPERATION)  # not allowed from SwitchOnDisabled
     bench.run(0.02)
     assert d.state == S.SWITCH_ON_DISABLED
-    for cmd, state in [(C.SHUTDOWN, S.READY_TO_SWITCH_ON), (C.SWITCH_ON, S.SWITCHED_ON),
-                       (C.ENABLE_OPERATION, S.OPERATION_ENABLED)]:
+    for cmd, state in [
+        (C.SHUTDOWN, S.READY_TO_SWITCH_ON),
+        (C.SWITCH_ON, S.SWITCHED_ON),
+        (C.ENABLE_OPERATION, S.OPERATION_ENABLED),
+    ]:
         bench.drive(cmd, 1.40)
         bench.run(0.02)
         assert d.state == state, cmd
@@ -97,16 +100,21 @@ def test_quick_stop_holds_position_and_enable_resumes(bench: Bench) -> None:
 
 @pytest.mark.parametrize(
     ("kind", "code"),
-    [("bad_crc", FaultCode.CRC_ERRORS), ("corrupt", FaultCode.CRC_ERRORS),
-     ("freeze_counter", FaultCode.COUNTER_ERRORS)],
+    [
+        ("bad_crc", FaultCode.CRC_ERRORS),
+        ("corrupt", FaultCode.CRC_ERRORS),
+        ("freeze_counter", FaultCode.COUNTER_ERRORS),
+    ],
 )
-def test_drive_faults_after_three_bad_setpoints_in_a_row(vspec: str, kind: str,
-                                                         code: FaultCode) -> None:
+def test_drive_faults_after_three_bad_setpoints_in_a_row(
+    vspec: str, kind: str, code: FaultCode
+) -> None:
     b = Bench(vspec)
     try:
         _enable(b)
         b.ctrl.injector.add(  # type: ignore[union-attr]
-            FaultSpec(kind, "LeftHandleX_Setpoint", start_s=b.clock.now_s))
+            FaultSpec(kind, "LeftHandleX_Setpoint", start_s=b.clock.now_s)
+        )
         b.run(0.03)
         d = _drive(b)
         assert d.state == S.FAULT
@@ -123,7 +131,8 @@ def test_skipped_counters_in_a_row_fault_the_drive(vspec: str) -> None:
     try:
         _enable(b)
         b.ctrl.injector.add(  # type: ignore[union-attr]
-            FaultSpec("drop", "LeftHandleX_Setpoint", start_s=b.clock.now_s, every=2))
+            FaultSpec("drop", "LeftHandleX_Setpoint", start_s=b.clock.now_s, every=2)
+        )
         b.run(0.04)
         d = _drive(b)
         assert d.rejects["counter_skipped"] >= 3  # every frame that arrives follows a gap
@@ -137,7 +146,8 @@ def test_duplicates_are_rejected_but_never_three_in_a_row(vspec: str) -> None:
     try:
         _enable(b)
         b.ctrl.injector.add(  # type: ignore[union-attr]
-            FaultSpec("duplicate", "LeftHandleX_Setpoint", start_s=b.clock.now_s))
+            FaultSpec("duplicate", "LeftHandleX_Setpoint", start_s=b.clock.now_s)
+        )
         b.run(0.1)
         d = _drive(b)
         assert d.state == S.OPERATION_ENABLED
@@ -152,7 +162,8 @@ def test_isolated_bad_frames_are_rejected_but_tolerated(vspec: str) -> None:
         _enable(b)
         t = b.clock.now_s
         b.ctrl.injector.add(  # type: ignore[union-attr]
-            FaultSpec("bad_crc", "LeftHandleX_Setpoint", start_s=t, end_s=t + 0.1, every=2))
+            FaultSpec("bad_crc", "LeftHandleX_Setpoint", start_s=t, end_s=t + 0.1, every=2)
+        )
         b.run(0.15)
         d = _drive(b)
         assert d.state == S.OPERATION_ENABLED
@@ -168,12 +179,14 @@ def test_the_number_in_a_row_is_configurable(vspec: str) -> None:
         _enable(b)
         t = b.clock.now_s
         b.ctrl.injector.add(  # type: ignore[union-attr]
-            FaultSpec("bad_crc", "LeftHandleX_Setpoint", start_s=t, end_s=t + 0.025))
+            FaultSpec("bad_crc", "LeftHandleX_Setpoint", start_s=t, end_s=t + 0.025)
+        )
         b.run(0.05)  # 5 bad frames in a row: not yet
         assert _drive(b).state == S.OPERATION_ENABLED
         t = b.clock.now_s
         b.ctrl.injector.add(  # type: ignore[union-attr]
-            FaultSpec("bad_crc", "LeftHandleX_Setpoint", start_s=t, end_s=t + 0.03))
+            FaultSpec("bad_crc", "LeftHandleX_Setpoint", start_s=t, end_s=t + 0.03)
+        )
         b.run(0.05)
         assert _drive(b).state == S.FAULT
     finally:
@@ -196,8 +209,14 @@ def test_out_of_range_setpoints_fault_the_drive(bench: Bench) -> None:
         data[0] = e2e_crc(spec.frame_id, data, 0)
         import can
 
-        bench.ctrl.bus.send(can.Message(arbitration_id=spec.frame_id, data=bytes(data),
-                                        is_extended_id=False, timestamp=bench.clock.now_s))
+        bench.ctrl.bus.send(
+            can.Message(
+                arbitration_id=spec.frame_id,
+                data=bytes(data),
+                is_extended_id=False,
+                timestamp=bench.clock.now_s,
+            )
+        )
     bench.step(2)
     assert d.rejects["range"] == 3
     assert d.state == S.FAULT and d.fault_code == FaultCode.RANGE_ERRORS

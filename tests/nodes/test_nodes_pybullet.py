@@ -29,8 +29,10 @@ def plant() -> Iterator[Plant]:
 
 def test_drives_follow_setpoints_on_the_pybullet_plant(plant: Plant, vspec: str) -> None:
     clock = BenchClock()
-    with NodeHost(open_bus(vspec), plant, clock) as host, \
-            CanPort(open_bus(vspec), host.codec, clock, name="ctrl") as ctrl:
+    with (
+        NodeHost(open_bus(vspec), plant, clock) as host,
+        CanPort(open_bus(vspec), host.codec, clock, name="ctrl") as ctrl,
+    ):
         x0 = plant.read("left.handle_x").position
         phi0 = plant.read("right.handle_phi").position
         last: dict[str, dict[str, float]] = {}

@@ -67,8 +67,12 @@ def test_garbage_payloads_on_every_known_id_are_rejected(bench: Bench) -> None:
         for fid in ids:
             spec = bench.codec.by_id(fid)
             assert spec is not None
-            _raw(bench, arbitration_id=fid,
-                 data=bytes(rng.randrange(256) for _ in range(spec.dlc)), is_extended_id=False)
+            _raw(
+                bench,
+                arbitration_id=fid,
+                data=bytes(rng.randrange(256) for _ in range(spec.dlc)),
+                is_extended_id=False,
+            )
             n += 1
         bench.step(1)
     stats = bench.host.port.stats
