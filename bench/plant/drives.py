@@ -45,6 +45,22 @@ log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
+# Int forms of the enums for the per-call paths: comparing a numpy value with an IntEnum member
+# makes numpy look up __array_*__ attributes through the slow EnumType.__getattr__ (~3 us), and
+# every IntFlag ``|`` or ``DriveFault(code)`` builds or looks up an enum object. Status bits are
+# collected as ints and turned into a DriveStatus once, from a table.
+FAULT_NONE = int(DriveFault.NONE)
+FAULT_ESTOP = int(DriveFault.ESTOP)
+_DISABLED = int(DriveStatus.DISABLED)
+_TORQUE_LIMIT = int(DriveStatus.TORQUE_LIMIT)
+_VELOCITY_LIMIT = int(DriveStatus.VELOCITY_LIMIT)
+_POSITION_LIMIT = int(DriveStatus.POSITION_LIMIT)
+_FAULT = int(DriveStatus.FAULT)
+_LOST_STEPS = int(DriveStatus.LOST_STEPS)
+LIMIT_SWITCH_BIT = int(DriveStatus.LIMIT_SWITCH)
+STATUS_OF_BITS = tuple(DriveStatus(b) for b in range(sum(int(f) for f in DriveStatus) + 1))
+FAULT_OF_CODE = {int(f): f for f in DriveFault}
+
 # Setpoints are extrapolated with the velocity feed-forward for at most this long after a command
 # (interpolated position mode), so a controller at 100 Hz still gives a smooth demand.
 EXTRAPOLATION_HORIZON_S = 0.02
@@ -163,14 +179,14 @@ class DriveBank:
         self.u_raw[:] = 0.0
         self.brake_pos[:] = positions
         self.enabled[:] = False
-        self.fault[:] = DriveFault.NONE
+        self.fault[:] = FAULT_NONE
         self.flag_pos[:] = False
         self.powered = True
         self._update_active()
 
     def command(self, i: int, position: float, velocity: float) -> None:
         if not (math.isfinite(position) and math.isfinite(velocity)):
-            if self.fault[i] == DriveFault.NONE:
+            if self.fault[i] == FAULT_NONE:
                 log.warning(
                     "drive %s: invalid command (%r, %r): fault", self.names[i], position, velocity
                 )
@@ -195,7 +211,9 @@ class DriveBank:
                 self.next_expiry = int(self.expiry[i])
 
     def enable(self, i: int, on: bool, position: float) -> None:
-        if on and not self.enabled[i] and self.fault[i] == DriveFault.NONE and self.powered:
+        if bool(on) == bool(self.enabled[i]):
+            return  # nothing changes (an enabled drive is never faulted: _set_fault disables it)
+        if on and self.fault[i] == FAULT_NONE and self.powered:
             # bumpless: demand = actual, integrator takes over the brake's holding effort
             self.sp[i] = min(max(position, self.lo[i]), self.hi[i])
             self.vff[i] = 0.0
@@ -204,15 +222,15 @@ class DriveBank:
             self.target[i] = self.sp[i]
             self.moving.discard(i)
             self.integ[i] = min(max(self.effort[i], -self.umax[i]), self.umax[i])
-        if not on and self.enabled[i]:
+        if not on:
             self.brake_pos[i] = position
-        self.enabled[i] = bool(on) and self.fault[i] == DriveFault.NONE
+        self.enabled[i] = bool(on) and self.fault[i] == FAULT_NONE
         self._update_active()
 
     def reset_fault(self, i: int) -> None:
-        if self.fault[i] == DriveFault.ESTOP and not self.powered:
+        if self.fault[i] == FAULT_ESTOP and not self.powered:
             return
-        self.fault[i] = DriveFault.NONE
+        self.fault[i] = FAULT_NONE
         self._update_active()
 
     def set_power(self, on: bool, positions: FloatArray) -> None:
@@ -226,15 +244,13 @@ class DriveBank:
     def _set_fault(self, i: int, code: DriveFault, position: float | None = None) -> None:
         if self.active[i] or self.enabled[i]:
             self.brake_pos[i] = self.position(i) if position is None else position
-        if self.fault[i] == DriveFault.NONE:
-            self.fault[i] = code
+        if self.fault[i] == FAULT_NONE:
+            self.fault[i] = int(code)
         self.enabled[i] = False
         self._update_active()
 
     def _update_active(self) -> None:
-        self.active[:] = (
-            self.enabled & (self.fault == DriveFault.NONE) & self.powered
-        ) | ~self.driven
+        self.active[:] = (self.enabled & (self.fault == FAULT_NONE) & self.powered) | ~self.driven
         self.all_active = bool(self.active.all())
 
     # --- hot path -------------------------------------------------------------------------
@@ -313,19 +329,23 @@ class DriveBank:
 
     # --- readings ---------------------------------------------------------------------------
     def status(self, i: int) -> DriveStatus:
-        st = DriveStatus.OK
-        active = bool(self.active[i])
-        if not active:
-            st |= DriveStatus.DISABLED
-        if active and abs(self.u_raw[i]) > self.umax[i]:
-            st |= DriveStatus.TORQUE_LIMIT
-        if active and (abs(self.v_raw[i]) > self.vmax[i] or self.profile_sat[i]):
-            st |= DriveStatus.VELOCITY_LIMIT
+        return STATUS_OF_BITS[self.status_bits(i)]
+
+    def status_bits(self, i: int) -> int:
+        """:meth:`status` as an int."""
+        if self.active[i]:
+            bits = 0
+            if abs(self.u_raw[i]) > self.umax[i]:
+                bits = _TORQUE_LIMIT
+            if abs(self.v_raw[i]) > self.vmax[i] or self.profile_sat[i]:
+                bits |= _VELOCITY_LIMIT
+        else:
+            bits = _DISABLED
         if self.flag_pos[i]:
-            st |= DriveStatus.POSITION_LIMIT
-        if self.fault[i] != DriveFault.NONE:
-            st |= DriveStatus.FAULT
-        return st
+            bits |= _POSITION_LIMIT
+        if self.fault[i] != FAULT_NONE:
+            bits |= _FAULT
+        return bits
 
     def position(self, i: int) -> float:
         """The feedback encoder's position of drive ``i``."""
@@ -447,18 +467,18 @@ class Stepper:
         return t * p.gear_ratio
 
     def status(self) -> DriveStatus:
-        st = DriveStatus.OK
-        if not self.active:
-            st |= DriveStatus.DISABLED
-        if self.flag_vel and self.active:
-            st |= DriveStatus.VELOCITY_LIMIT
+        return STATUS_OF_BITS[self.status_bits()]
+
+    def status_bits(self) -> int:
+        """:meth:`status` as an int."""
+        bits = (_VELOCITY_LIMIT if self.flag_vel else 0) if self.active else _DISABLED
         if self.flag_pos:
-            st |= DriveStatus.POSITION_LIMIT
-        if self.fault != DriveFault.NONE:
-            st |= DriveStatus.FAULT
+            bits |= _POSITION_LIMIT
+        if self.fault != FAULT_NONE:
+            bits |= _FAULT
         if self.lost:
-            st |= DriveStatus.LOST_STEPS
-        return st
+            bits |= _LOST_STEPS
+        return bits
 
     def enable(self, on: bool) -> None:
         self.enabled = bool(on) and self.fault == DriveFault.NONE and self.powered

@@ -31,8 +31,17 @@ from bench.device import load_device
 from bench.device.model import Device
 from bench.errors import PlantError
 from bench.plant import api
-from bench.plant.api import AxisReading, DriveFault, DriveStatus, ForceReading
-from bench.plant.drives import DriveBank, DriveParams, Stepper, StepperParams, uclip
+from bench.plant.api import AxisReading, ForceReading
+from bench.plant.drives import (
+    FAULT_OF_CODE,
+    LIMIT_SWITCH_BIT,
+    STATUS_OF_BITS,
+    DriveBank,
+    DriveParams,
+    Stepper,
+    StepperParams,
+    uclip,
+)
 from bench.plant.layout import (
     GRAVITY_M_S2,
     SIDES,
@@ -523,26 +532,26 @@ class PybulletPlant:
         switch = self._switch(axis, q)
         if axis == "tail.bend":
             s = self._stepper
-            status = s.status() | (DriveStatus.LIMIT_SWITCH if switch else DriveStatus.OK)
+            bits = s.status_bits() | (LIMIT_SWITCH_BIT if switch else 0)
             return AxisReading(
                 position=s.count * s.load_rad_per_ustep,
                 velocity=s.rate * s.load_rad_per_ustep,
                 effort=s.torque,
                 counts=s.count,
-                status=status,
-                fault_code=DriveFault(s.fault),
+                status=STATUS_OF_BITS[bits],
+                fault_code=s.fault,
             )
         b = self._bank
         k = i
         counts = b.read_counts(k, q)
-        status = b.status(k) | (DriveStatus.LIMIT_SWITCH if switch else DriveStatus.OK)
+        bits = b.status_bits(k) | (LIMIT_SWITCH_BIT if switch else 0)
         return AxisReading(
             position=counts / float(b.read_cpu[k]),
             velocity=float(b.vel_meas[k]),
             effort=b.reported_effort(k),
             counts=counts,
-            status=status,
-            fault_code=DriveFault(int(b.fault[k])),
+            status=STATUS_OF_BITS[bits],
+            fault_code=FAULT_OF_CODE[int(b.fault[k])],
         )
 
     def force(self, side: str) -> ForceReading:
