@@ -9,12 +9,14 @@ positions ``handle_x = fore_aft + px``, ``handle_z = lift + height + offset - py
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from bench.device.model import Device
+from bench.kinematics.single import Vec3
 
 
 @dataclass(frozen=True)
@@ -58,3 +60,21 @@ def velocity_to_axes(vel: ArrayLike) -> np.ndarray:
     """Chain-frame velocities (..., 3) -> axis velocities (the y axis points down)."""
     v = np.asarray(vel, dtype=float)
     return np.stack([v[..., 0], -v[..., 1], v[..., 2]], axis=-1)
+
+
+# one pose in plain floats (the controller's every cycle): the same arithmetic as above
+def pose_to_axes_one(device: Device, setup: SetupPose, pose: Sequence[float]) -> Vec3:
+    """:func:`pose_to_axes` of one pose, as a tuple ``(x, z, phi)``."""
+    bx, bz = setup.base(device)
+    return (bx + pose[0], bz - pose[1], float(pose[2]))
+
+
+def axes_to_pose_one(device: Device, setup: SetupPose, axes: Sequence[float]) -> Vec3:
+    """:func:`axes_to_pose` of one set of axis positions, as a tuple ``(px, py, phi)``."""
+    bx, bz = setup.base(device)
+    return (axes[0] - bx, bz - axes[1], float(axes[2]))
+
+
+def velocity_to_axes_one(vel: Sequence[float]) -> Vec3:
+    """:func:`velocity_to_axes` of one velocity, as a tuple."""
+    return (float(vel[0]), -vel[1], float(vel[2]))

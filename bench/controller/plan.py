@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike
 
 from bench.device.model import JOINTS, ArmModel, CrawlSpec, JointRanges, Range
 from bench.kinematics import crawl, fk, jacobian
+from bench.kinematics.single import Vec3, crawl_one, fk_one, handle_velocity_one
 
 FloatArray = np.ndarray
 
@@ -36,6 +37,15 @@ SIDE_PHASE_RAD = {"sync": (0.0, 0.0), "alternating": (0.0, math.pi)}
 def quintic_step(u: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
     """s(u) = 10u^3 - 15u^4 + 6u^5 on [0, 1] (clamped), with ds/du and d2s/du2."""
     x = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    s = x**3 * (10.0 + x * (-15.0 + 6.0 * x))
+    ds = 30.0 * x**2 * (1.0 - x) ** 2
+    dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x)
+    return s, ds, dds
+
+
+def quintic_step_at(u: float) -> tuple[float, float, float]:
+    """:func:`quintic_step` at one ``u``, in plain floats (the controller's cycle)."""
+    x = min(max(float(u), 0.0), 1.0)  # NaN stays NaN, as in np.clip
     s = x**3 * (10.0 + x * (-15.0 + 6.0 * x))
     ds = 30.0 * x**2 * (1.0 - x) ** 2
     dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x)
@@ -210,23 +220,51 @@ class CrawlPlan:
     def handle(self, t: ArrayLike, side: int) -> tuple[FloatArray, FloatArray]:
         """Handle pose [px, py, phi] in the chain frame and its velocity, at times t."""
         t = np.asarray(t, dtype=float)
-        key: tuple[object, ...] | None = None
-        if t.size == 1:
-            # the controller asks for both sides at one time; in sync mode they are one answer
-            key = (
-                t.shape, t.tobytes(), self.phases_rad[side], self.arm, self.spec,
-                self.amplitude_scale, self.speed_scale, self.ramp_s, self._stop_t,
-                self._stop_tau, self._stop_rate, self._stop_len,
-            )  # fmt: skip
-            memo = getattr(self, "_handle_memo", None)
-            if memo is not None and memo[0] == key:
-                return memo[1].copy(), memo[2].copy()
+        if t.size == 1:  # one time: the plain-float path, shaped like the vectorised one
+            pose1, vel1 = self.handle_at(t.item(), side)
+            return np.array(pose1).reshape(*t.shape, 3), np.array(vel1).reshape(*t.shape, 3)
         q, qd, _ = self.joints(t, side)
         pose = fk(self.arm, q)
         vel = np.einsum("...ij,...j->...i", jacobian(self.arm, q), qd)
-        if key is not None:
-            self._handle_memo = (key, pose.copy(), vel.copy())
         return pose, vel
+
+    # -- one time, in plain floats: the controller's every cycle ----------------------------
+    def wave_time_at(self, t: float) -> tuple[float, float, float]:
+        """:meth:`wave_time` at one time ``t``, as floats (equal to rounding)."""
+        if t < 0:
+            return 0.0, 0.0, 0.0
+        if t >= self._stop_t:
+            w, ts, tl = self._stop_rate, self._stop_t, self._stop_len
+            u = min(max((t - ts) / tl, 0.0), 1.0)
+            s, ds, _ = quintic_step_at(u)
+            integral = u**4 * (2.5 + u * (-3.0 + u))
+            return self._stop_tau + w * tl * (u - integral), w * (1.0 - s), -w * ds / tl
+        v, tr = self.speed_scale, self.ramp_s
+        if t < tr:
+            u = min(max(t / tr, 0.0), 1.0)
+            s, ds, _ = quintic_step_at(u)
+            return v * tr * (u**4 * (2.5 + u * (-3.0 + u))), v * s, v * ds / tr
+        return v * (t - 0.5 * tr), v, 0.0  # full speed (and NaN, as the vectorised where)
+
+    def joints_at(self, t: float, side: int) -> tuple[Vec3, Vec3, Vec3]:
+        """:meth:`joints` at one time ``t``: angles, velocities, accelerations as tuples."""
+        tau, rate, acc = self.wave_time_at(t)
+        q, dq, ddq = crawl_one(
+            self.arm,
+            self.spec,
+            tau,
+            amplitude_scale=self.amplitude_scale,
+            phase_offset_rad=self.phases_rad[side],
+        )
+        r2 = rate**2
+        qd = (dq[0] * rate, dq[1] * rate, dq[2] * rate)
+        qdd = (ddq[0] * r2 + dq[0] * acc, ddq[1] * r2 + dq[1] * acc, ddq[2] * r2 + dq[2] * acc)
+        return q, qd, qdd
+
+    def handle_at(self, t: float, side: int) -> tuple[Vec3, Vec3]:
+        """:meth:`handle` at one time ``t``: pose and velocity as tuples."""
+        q, qd, _ = self.joints_at(t, side)
+        return fk_one(self.arm, q), handle_velocity_one(self.arm, q, qd)
 
 
 def quintic_move_time(distance: float, max_speed: float, max_accel: float) -> float:

@@ -37,8 +37,21 @@ import numpy as np
 
 from bench.canbus.clock import BenchClock, to_ns
 from bench.canbus.port import CanPort, RxFrame
-from bench.controller.geometry import SetupPose, axes_to_pose, pose_to_axes, velocity_to_axes
-from bench.controller.plan import BendPlan, CrawlPlan, quintic_move_time, quintic_step
+from bench.controller.geometry import (
+    SetupPose,
+    axes_to_pose,
+    axes_to_pose_one,
+    pose_to_axes,
+    pose_to_axes_one,
+    velocity_to_axes_one,
+)
+from bench.controller.plan import (
+    BendPlan,
+    CrawlPlan,
+    quintic_move_time,
+    quintic_step,
+    quintic_step_at,
+)
 from bench.controller.states import (
     Command,
     Event,
@@ -51,7 +64,16 @@ from bench.controller.states import (
 )
 from bench.device import load_device
 from bench.device.model import ArmModel, Device, JointRanges, Range
-from bench.kinematics import IKResult, crawl, fk, ik, jacobian
+from bench.kinematics import ik
+from bench.kinematics.single import (
+    IKOne,
+    Vec3,
+    crawl_one,
+    fk_one,
+    handle_velocity_one,
+    ik_one,
+    joint_velocity_one,
+)
 from bench.nodes.codes import DriveCommand, DriveState, SetupCommand, StepperCommand
 from bench.plant.api import SERVO_AXES, SIDES
 
@@ -185,6 +207,8 @@ class ReferenceController:
             self.cfg.max_accel_rad_s2 if axis.endswith("phi") else self.cfg.max_accel_m_s2
             for axis in SERVO_AXES
         ])  # fmt: skip
+        self._speed_limit_list: list[float] = self._speed_limits.tolist()
+        self._accel_limit_list: list[float] = self._accel_limits.tolist()
 
     # ---------------------------------------------------------------------------- helpers
     @property
@@ -381,25 +405,29 @@ class ReferenceController:
         if joint_space:
             dq = max(float(np.max(np.abs(b.q - a.q))) for a, b in zip(q0, q1, strict=True))
             dur = max(dur, quintic_move_time(dq, c.approach_speed_rot, c.approach_accel_rot))
-            qa = [r.q for r in q0]
-            qb = [r.q for r in q1]
-            b0 = np.array(setup0.base(self.device))
-            b1 = np.array(setup1.base(self.device))
+            qa = [r.q.tolist() for r in q0]
+            qb = [r.q.tolist() for r in q1]
+            b0 = setup0.base(self.device)
+            b1 = setup1.base(self.device)
 
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
-            s, ds, _ = quintic_step((t - now) / dur)
             if not joint_space:
+                s, ds, _ = quintic_step((t - now) / dur)
                 return start + (target - start) * s, (target - start) * (ds / dur)
-            bx, bz = b0 + (b1 - b0) * float(s)
-            dbx, dbz = (b1 - b0) * float(ds / dur)
-            pos, vel = [], []
+            s1, ds1, _ = quintic_step_at((t - now) / dur)
+            rate = ds1 / dur
+            bx, bz = b0[0] + (b1[0] - b0[0]) * s1, b0[1] + (b1[1] - b0[1]) * s1
+            dbx, dbz = (b1[0] - b0[0]) * rate, (b1[1] - b0[1]) * rate
+            out: list[float] = []
             for i in (0, 1):
-                q = qa[i] + (qb[i] - qa[i]) * s
-                p = fk(arm, q)
-                v = jacobian(arm, q) @ ((qb[i] - qa[i]) * (ds / dur))
-                pos.append([bx + p[0], bz - p[1], p[2]])
-                vel.append([dbx + v[0], dbz - v[1], v[2]])
-            return np.concatenate(pos), np.concatenate(vel)
+                a, b = qa[i], qb[i]
+                q = (a[0] + (b[0] - a[0]) * s1, a[1] + (b[1] - a[1]) * s1,
+                     a[2] + (b[2] - a[2]) * s1)  # fmt: skip
+                qd = ((b[0] - a[0]) * rate, (b[1] - a[1]) * rate, (b[2] - a[2]) * rate)
+                p = fk_one(arm, q)
+                v = handle_velocity_one(arm, q, qd)
+                out += (bx + p[0], bz - p[1], p[2], dbx + v[0], dbz - v[1], v[2])
+            return np.array(out[0:3] + out[6:9]), np.array(out[3:6] + out[9:12])
 
         self.motion, self.motion_end = motion, now + dur
 
@@ -451,12 +479,16 @@ class ReferenceController:
         def crawl(t: float) -> tuple[np.ndarray, np.ndarray]:
             if t < approach_end and approach is not None:
                 return approach(t)
-            pos, vel = [], []
-            for i in range(2):
-                pose, v = plan.handle(np.array([t - self.plan_t0]), i)
-                pos.append(pose_to_axes(self.device, setup, pose[0]))
-                vel.append(velocity_to_axes(v[0]))
-            return np.concatenate(pos), np.concatenate(vel)
+            tp = t - self.plan_t0
+            pose0, vel0 = plan.handle_at(tp, 0)
+            if plan.phases_rad[1] != plan.phases_rad[0]:
+                pose1, vel1 = plan.handle_at(tp, 1)
+            else:  # in sync mode both sides are one answer
+                pose1, vel1 = pose0, vel0
+            pos = pose_to_axes_one(self.device, setup, pose0) + pose_to_axes_one(
+                self.device, setup, pose1
+            )
+            return np.array(pos), np.array(velocity_to_axes_one(vel0) + velocity_to_axes_one(vel1))
 
         self.motion, self.motion_end = crawl, self.plan_t0 + plan.duration_s
 
@@ -551,7 +583,7 @@ class ReferenceController:
         crawling = self.plan is not None and now >= self.plan_t0 and sm.mode is not Mode.ACTIVE
         if crawling and st in (State.RUNNING, State.STOPPING):
             assert self.plan is not None
-            tau = float(self.plan.wave_time(now - self.plan_t0)[0])
+            tau = self.plan.wave_time_at(now - self.plan_t0)[0]
             self.cycle_count = int(tau // self.plan.period_s + 1e-9)
             self.phase = (tau / self.plan.period_s) % 1.0
         if st is State.RUNNING:
@@ -606,36 +638,40 @@ class ReferenceController:
     def _safe(self, pos: np.ndarray, vel: np.ndarray, now: float) -> bool:
         """Check this cycle's setpoints; on a violation fault and keep the last setpoints."""
         problem = ""
-        if not np.all(np.isfinite(pos)):
+        p, v = pos.tolist(), vel.tolist()
+        if not all(map(math.isfinite, p)):
             problem = "non-finite setpoint"
         else:
             h = self.device.machine.handle
-            ik_memo: tuple[bytes, IKResult] | None = None
+            plan = self.plan
+            on_plan = self.sm.state is State.RUNNING and now >= self.plan_t0 and plan
+            limit = self.cfg.joint_speed_limit_rad_s
+            ik_memo: tuple[Vec3, IKOne] | None = None
             for i, side in enumerate(SIDES):
-                x, z, phi = pos[3 * i : 3 * i + 3]
+                x, z, phi = p[3 * i : 3 * i + 3]
                 if not (h.travel_x_m.contains(x, 1e-6) and h.travel_z_m.contains(z, 1e-6)
                         and h.phi_rad.contains(phi, 1e-6)):  # fmt: skip
                     problem = f"{side} handle setpoint outside the machine travel"
                     break
-                if self.sm.state is State.RUNNING and now >= self.plan_t0 and self.plan:
-                    pose = axes_to_pose(self.device, self.setup_pose, pos[3 * i : 3 * i + 3])
-                    key = pose.tobytes()  # in sync mode both sides ask the same: solve once
-                    if ik_memo is None or ik_memo[0] != key:
-                        ik_memo = (key, ik(self.plan.arm, pose))
+                if on_plan and plan is not None:
+                    pose = axes_to_pose_one(self.device, self.setup_pose, (x, z, phi))
+                    if ik_memo is None or ik_memo[0] != pose:  # sync mode: both sides ask one
+                        ik_memo = (pose, ik_one(plan.arm, pose))
                     res = ik_memo[1]
-                    if not bool(res.ok):
+                    if not res.ok:
                         problem = f"{side} arm setpoint {res.reason}"
                         break
-                    v = vel[3 * i : 3 * i + 3]
-                    qd = np.linalg.solve(jacobian(self.plan.arm, res.q), [v[0], -v[1], v[2]])
-                    if np.max(np.abs(qd)) > self.cfg.joint_speed_limit_rad_s:
+                    vx, vz, vphi = v[3 * i : 3 * i + 3]
+                    qd = joint_velocity_one(plan.arm, res.q, (vx, -vz, vphi))
+                    fastest = max(abs(qd[0]), abs(qd[1]), abs(qd[2]))
+                    if fastest > limit:
                         problem = (
-                            f"{side} arm setpoint joint speed {np.max(np.abs(qd)):.2f} rad/s "
-                            f"above {self.cfg.joint_speed_limit_rad_s:g} rad/s"
+                            f"{side} arm setpoint joint speed {fastest:.2f} rad/s "
+                            f"above {limit:g} rad/s"
                         )
                         break
             if not problem:
-                problem = self._rate_problem(vel)
+                problem = self._rate_problem(v)
         if problem:
             log.error("controller: %s at %.3f s", problem, now)
             self.errors.append(problem)
@@ -643,33 +679,42 @@ class ReferenceController:
             return False
         return True
 
-    def _rate_problem(self, vel: np.ndarray) -> str:
+    def _rate_problem(self, vel: list[float]) -> str:
         """A setpoint faster than its drive can go, or changing speed faster than allowed."""
-        acc = np.abs(vel - self.setpoint_vel) / self.cfg.period_s
-        for i, axis in enumerate(SERVO_AXES):
-            if abs(vel[i]) > self._speed_limits[i]:
-                return f"{axis} setpoint speed {abs(vel[i]):.3g} above {self._speed_limits[i]:.3g}"
-            if acc[i] > self._accel_limits[i]:
-                return f"{axis} setpoint acceleration {acc[i]:.3g} above {self._accel_limits[i]:g}"
+        period = self.cfg.period_s
+        for i, (v, v0, vmax, amax) in enumerate(
+            zip(
+                vel,
+                self.setpoint_vel.tolist(),
+                self._speed_limit_list,
+                self._accel_limit_list,
+                strict=True,
+            )  # fmt: skip
+        ):
+            if abs(v) > vmax:
+                return f"{SERVO_AXES[i]} setpoint speed {abs(v):.3g} above {vmax:.3g}"
+            acc = abs(v - v0) / period
+            if acc > amax:
+                return f"{SERVO_AXES[i]} setpoint acceleration {acc:.3g} above {amax:g}"
         return ""
 
     def _crawl_at(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """Handle axis positions of both sides at crawl time ``tau`` and their d/dtau."""
         plan = self.plan
         assert plan is not None
-        pos, der = [], []
+        pos: list[float] = []
+        der: list[float] = []
         for i in range(2):
-            q, dq, _ = crawl(
+            q, dq, _ = crawl_one(
                 plan.arm,
                 plan.spec,
                 tau,
                 amplitude_scale=plan.amplitude_scale,
                 phase_offset_rad=plan.phases_rad[i],
-                check_range=False,
             )
-            pos.append(pose_to_axes(self.device, self.setup_pose, fk(plan.arm, q)))
-            der.append(velocity_to_axes(jacobian(plan.arm, q) @ dq))
-        return np.concatenate(pos), np.concatenate(der)
+            pos += pose_to_axes_one(self.device, self.setup_pose, fk_one(plan.arm, q))
+            der += velocity_to_axes_one(handle_velocity_one(plan.arm, q, dq))
+        return np.array(pos), np.array(der)
 
     def _active(self, now: float) -> None:
         """Active mode: the handles move along the crawl path, driven by the patient's pull.
@@ -687,8 +732,8 @@ class ReferenceController:
         pos, der = self._crawl_at(self.active_s)
         pull = 0.0
         for i, side in enumerate(SIDES):
-            d = der[3 * i : 3 * i + 2]
-            norm = float(np.linalg.norm(d))
+            d = der[3 * i : 3 * i + 2].tolist()
+            norm = math.sqrt(d[0] * d[0] + d[1] * d[1])
             if norm > 1e-9:
                 fx = self.force[side][0] - self._force_tare[side][0]
                 fz = self.force[side][1] - self._force_tare[side][1]
