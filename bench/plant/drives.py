@@ -136,6 +136,26 @@ class DriveBank:
         self.kp_per_count = self.kp * self.inv_loop_cpu
         self.nvmax = -self.vmax
         self.numax = -self.umax
+        # per-drive constants as Python floats for the per-call paths (indexing a numpy array
+        # costs more than the arithmetic): command, then the readings
+        self._cmd_consts = list(
+            zip(
+                self.lo.tolist(),
+                self.hi.tolist(),
+                self.vmax.tolist(),
+                self.kp.tolist(),
+                self.profile_step.tolist(),
+                strict=True,
+            )
+        )
+        self._umax_f = self.umax.tolist()
+        self._vmax_f = self.vmax.tolist()
+        self.read_cpu_f = self.read_cpu.tolist()
+        # reported effort = effort / ratio (servo: motor torque) or effort (setup axis: force)
+        self._effort_div = [
+            r if m else None
+            for r, m in zip(self.ratio.tolist(), self.motor_effort.tolist(), strict=True)
+        ]
         # state
         self.sp = np.zeros(n)  # position demand (extrapolated with vff after a command)
         self.sp_term = np.zeros(n)  # kp * sp + vff, the demand's part of the velocity command
@@ -192,23 +212,24 @@ class DriveBank:
                 )
             self._set_fault(i, DriveFault.INVALID_COMMAND)
             return
-        clamped = min(max(position, self.lo[i]), self.hi[i])
+        lo, hi, vmax, kp, profile_step = self._cmd_consts[i]
+        clamped = min(max(position, lo), hi)
         self.flag_pos[i] = clamped != position
-        if self.profile_step[i] > 0.0:
+        if profile_step > 0.0:
             self.target[i] = clamped
             if clamped != self.sp[i]:
                 self.moving.add(i)
             return
-        vmax = self.vmax[i]
         vff = 0.0 if clamped != position else min(max(velocity, -vmax), vmax)
         self.sp[i] = clamped
         self.vff[i] = vff
         self.vff_dt[i] = vff * self.dt
-        self.sp_term[i] = self.kp[i] * clamped + vff
+        self.sp_term[i] = kp * clamped + vff
         if vff != 0.0:
-            self.expiry[i] = self.steps + self._h_steps
-            if self.next_expiry < 0 or self.expiry[i] < self.next_expiry:
-                self.next_expiry = int(self.expiry[i])
+            expiry = self.steps + self._h_steps
+            self.expiry[i] = expiry
+            if self.next_expiry < 0 or expiry < self.next_expiry:
+                self.next_expiry = expiry
 
     def enable(self, i: int, on: bool, position: float) -> None:
         if bool(on) == bool(self.enabled[i]):
@@ -335,9 +356,9 @@ class DriveBank:
         """:meth:`status` as an int."""
         if self.active[i]:
             bits = 0
-            if abs(self.u_raw[i]) > self.umax[i]:
+            if abs(self.u_raw[i]) > self._umax_f[i]:
                 bits = _TORQUE_LIMIT
-            if abs(self.v_raw[i]) > self.vmax[i] or self.profile_sat[i]:
+            if abs(self.v_raw[i]) > self._vmax_f[i] or self.profile_sat[i]:
                 bits |= _VELOCITY_LIMIT
         else:
             bits = _DISABLED
@@ -352,11 +373,12 @@ class DriveBank:
         return float(self.counts[i] * self.inv_loop_cpu[i])
 
     def read_counts(self, i: int, q: float) -> int:
-        return int(math.floor(q * self.read_cpu[i]))
+        return math.floor(q * self.read_cpu_f[i])
 
     def reported_effort(self, i: int) -> float:
         e = float(self.effort[i])
-        return e / float(self.ratio[i]) if self.motor_effort[i] else e
+        div = self._effort_div[i]
+        return e if div is None else e / div
 
 
 @dataclass(frozen=True)

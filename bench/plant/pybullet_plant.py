@@ -275,6 +275,14 @@ class PybulletPlant:
         for s in SIDES:
             c0[self._jpos[f"{s}_handle_z"]] += reflected_inertia(m.drives.handle_z) * GRAVITY_M_S2
         self._phi = [self._jpos[f"{s}_handle_phi"] for s in SIDES]
+        # per axis: joint index and the limit switches' thresholds (made at q <= lo or q >= hi)
+        self._axis_at: dict[str, tuple[int, float, float]] = {}
+        for axis in api.ALL_AXES:
+            j = lay.joint(AXIS_JOINTS[axis])
+            band = SWITCH_BAND_RAD if j.type == "revolute" else SWITCH_BAND_M
+            self._axis_at[axis] = (self._jpos[j.name], j.lower + band, j.upper - band)
+        self._switch_keys = [(f"{a}.min", f"{a}.max", *self._axis_at[a]) for a in api.ALL_AXES]
+        self._side_at = {s: (i, self._jpos[f"{s}_handle_phi"]) for i, s in enumerate(SIDES)}
         self._tail = self._jpos["tail_bend"]
         self._rng = np.random.default_rng(self._seed)
         sens = m.sensors
@@ -495,8 +503,16 @@ class PybulletPlant:
             raise PlantError(f"unknown axis '{axis}' (axes: {', '.join(api.ALL_AXES)})")
         return AXIS_JOINTS[axis]
 
+    def _at(self, axis: str) -> tuple[int, float, float]:
+        """Joint index and limit-switch thresholds of ``axis``; PlantError if unknown."""
+        at = self._axis_at.get(axis)
+        if at is None:
+            self._axis(axis)  # raises with the list of axes (or TypeError, as a dict would)
+            raise AssertionError(axis)  # pragma: no cover
+        return at
+
     def command(self, axis: str, position: float, velocity: float = 0.0) -> None:
-        self._axis(axis)
+        i = self._at(axis)[0]
         try:
             pos, vel = float(position), float(velocity)
         except (TypeError, ValueError):
@@ -504,14 +520,14 @@ class PybulletPlant:
         if axis == "tail.bend":
             self._stepper.command(pos, vel)
         else:
-            self._bank.command(self._jpos[AXIS_JOINTS[axis]], pos, vel)
+            self._bank.command(i, pos, vel)
 
     def enable(self, axis: str, on: bool = True) -> None:
-        joint = self._axis(axis)
+        i = self._at(axis)[0]
         if axis == "tail.bend":
             self._stepper.enable(on)
         else:
-            self._bank.enable(self._jpos[joint], on, float(self._q[self._jpos[joint]]))
+            self._bank.enable(i, on, float(self._q[i]))
 
     def enable_all(self, on: bool = True) -> None:
         """Enable (or disable) every drive; a convenience for tests and scripts."""
@@ -519,17 +535,16 @@ class PybulletPlant:
             self.enable(axis, on)
 
     def reset_fault(self, axis: str) -> None:
-        self._axis(axis)
+        i = self._at(axis)[0]
         if axis == "tail.bend":
             self._stepper.reset_fault()
         else:
-            self._bank.reset_fault(self._jpos[AXIS_JOINTS[axis]])
+            self._bank.reset_fault(i)
 
     def read(self, axis: str) -> AxisReading:
-        joint = self._axis(axis)
-        i = self._jpos[joint]
+        i, sw_lo, sw_hi = self._at(axis)
         q = float(self._q[i])
-        switch = self._switch(axis, q)
+        switch = q <= sw_lo or q >= sw_hi
         if axis == "tail.bend":
             s = self._stepper
             bits = s.status_bits() | (LIMIT_SWITCH_BIT if switch else 0)
@@ -546,7 +561,7 @@ class PybulletPlant:
         counts = b.read_counts(k, q)
         bits = b.status_bits(k) | (LIMIT_SWITCH_BIT if switch else 0)
         return AxisReading(
-            position=counts / float(b.read_cpu[k]),
+            position=counts / b.read_cpu_f[k],
             velocity=float(b.vel_meas[k]),
             effort=b.reported_effort(k),
             counts=counts,
@@ -557,11 +572,10 @@ class PybulletPlant:
     def force(self, side: str) -> ForceReading:
         if side not in SIDES:
             raise PlantError(f"unknown side '{side}' (sides: {', '.join(SIDES)})")
-        i = SIDES.index(side)
+        i, k = self._side_at[side]
         fx, fz = self._grip_reaction(i)
         # the patient's pull = minus the mechanism's force on grip + hand, tared for the grip
         px, pz = -fx, -fz + self._grip_weight
-        k = self._jpos[f"{side}_handle_phi"]
         torque = -float(self._bank.effort[k])
         if self._noise:
             px += float(self._rng.normal(0.0, self._f_noise))
@@ -581,19 +595,12 @@ class PybulletPlant:
         # the reaction is in the grip frame, turned by phi about +Y
         return cph * r[0] + sph * r[2], -sph * r[0] + cph * r[2]
 
-    def _switch(self, axis: str, q: float) -> bool:
-        j = self.layout.joint(AXIS_JOINTS[axis])
-        band = SWITCH_BAND_RAD if j.type == "revolute" else SWITCH_BAND_M
-        return q <= j.lower + band or q >= j.upper - band
-
     def limit_switches(self) -> dict[str, bool]:
         out: dict[str, bool] = {}
-        for axis in api.ALL_AXES:
-            j = self.layout.joint(AXIS_JOINTS[axis])
-            q = float(self._q[self._jpos[j.name]])
-            band = SWITCH_BAND_RAD if j.type == "revolute" else SWITCH_BAND_M
-            out[f"{axis}.min"] = q <= j.lower + band
-            out[f"{axis}.max"] = q >= j.upper - band
+        q = self._q.tolist()
+        for k_min, k_max, i, lo, hi in self._switch_keys:
+            out[k_min] = q[i] <= lo
+            out[k_max] = q[i] >= hi
         return out
 
     def set_estop(self, pressed: bool) -> None:
