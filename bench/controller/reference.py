@@ -87,6 +87,11 @@ AXIS_NODE = {
 NODES = (*AXIS_NODE.values(), "TailStepper", "SetupActuators", "LeftForceSensor",
          "RightForceSensor", "SafetyNode")  # fmt: skip
 HMI_ROM = {"shoulder": "Hmi_RomShoulder", "elbow": "Hmi_RomElbow", "wrist": "Hmi_RomWrist"}
+_STATUS_AXIS = {f"{node}_Status": axis for axis, node in AXIS_NODE.items()}
+_SETPOINT_MSG = {axis: f"{node}_Setpoint" for axis, node in AXIS_NODE.items()}
+_ENABLE_OPERATION = int(DriveCommand.ENABLE_OPERATION)
+_DRIVE_FAULT = int(DriveState.FAULT)
+_ENABLED_STATES = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
 MODES = {
     Mode.PASSIVE_SYNC,
     Mode.PASSIVE_ALTERNATING,
@@ -249,17 +254,18 @@ class ReferenceController:
             return
         self.e2e_in_row[name] = 0
         v = f.decoded.values
+        axis = _STATUS_AXIS.get(name)  # the drives' status: most frames of a cycle
+        if axis is not None:
+            d = self.drives[axis]
+            d.state, d.position, d.velocity = int(v["State"]), v["Position"], v["Velocity"]
+            d.fault, d.status_t = int(v["FaultCode"]), now
+            return
         if name.endswith("_Heartbeat"):
             self.heartbeat_t[name[: -len("_Heartbeat")]] = now
             if name == "HMI_Heartbeat":
                 self.hmi_t = now
             return
-        if name.endswith("_Status") and name[: -len("_Status")] in AXIS_NODE.values():
-            axis = _axis_of(name[: -len("_Status")])
-            d = self.drives[axis]
-            d.state, d.position, d.velocity = int(v["State"]), v["Position"], v["Velocity"]
-            d.fault, d.status_t = int(v["FaultCode"]), now
-        elif name == "Safety_Status":
+        if name == "Safety_Status":
             self.estop = bool(v["EStopPressed"])
         elif name in ("LeftHandleForce", "RightHandleForce"):
             side = "left" if name.startswith("Left") else "right"
@@ -552,8 +558,7 @@ class ReferenceController:
             if late and sm.moving:
                 self._lost(f"{axis} status", now)
                 sm.fail(FaultCode.DRIVE_HEARTBEAT)
-            enabled_states = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
-            if d.state == DriveState.FAULT and sm.state in enabled_states:
+            if d.state == _DRIVE_FAULT and sm.state in _ENABLED_STATES:
                 log.error("controller: %s in FAULT (code %d)", axis, d.fault)
                 sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
         peak = max(math.hypot(*f) for f in self.force.values())
@@ -802,19 +807,23 @@ class ReferenceController:
             self.errors.append(f"{name}: {exc}")
 
     def _send_setpoints(self) -> None:
-        meas = np.array([self.drives[a].position for a in SERVO_AXES])
-        pos = np.where(np.isfinite(self.setpoints), self.setpoints, meas)
+        setpoints = self.setpoints.tolist()
+        vel = self.setpoint_vel.tolist()
+        clip = self.codec.clip
         for i, axis in enumerate(SERVO_AXES):
             d = self.drives[axis]
             cmd = self._drive_command(d)
-            p = pos[i] if math.isfinite(pos[i]) else 0.0
-            vff = self.setpoint_vel[i] if cmd == DriveCommand.ENABLE_OPERATION else 0.0
-            if cmd != DriveCommand.ENABLE_OPERATION:
+            p = setpoints[i]  # the setpoint, else the measured position, else 0
+            if not math.isfinite(p):
+                p = d.position if math.isfinite(d.position) else 0.0
+            vff = vel[i]
+            if cmd != _ENABLE_OPERATION:
+                vff = 0.0
                 p = d.position if math.isfinite(d.position) else p
                 self.setpoints[i] = math.nan  # re-enable bumpless, from the measured position
             values = {"Command": cmd, "Position": p, "VelocityFF": vff, "TorqueLimit": 100}
-            self._safe_send(f"{AXIS_NODE[axis]}_Setpoint", self.codec.clip(
-                f"{AXIS_NODE[axis]}_Setpoint", values))  # fmt: skip
+            name = _SETPOINT_MSG[axis]
+            self._safe_send(name, clip(name, values))
 
     def _state_values(self) -> dict[str, float]:
         return {
@@ -908,10 +917,6 @@ class ReferenceController:
             lag = start + i * period - time.monotonic()
             if lag > 0:
                 time.sleep(lag)
-
-
-def _axis_of(node: str) -> str:
-    return next(a for a, n in AXIS_NODE.items() if n == node)
 
 
 def make_clock() -> BenchClock:
