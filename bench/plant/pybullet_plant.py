@@ -374,6 +374,9 @@ class PybulletPlant:
         # tau = lin . [q, qd, 1]: everything linear in the state, and the constant efforts
         self._lin = np.hstack([self._a, self._b, self._base[:, None]])
         self._tau = np.zeros(self._n)
+        # readings of the current physics step: a reading is a function of the state, which only
+        # step, reset, set_estop and the axis's own command/enable/reset_fault change
+        self._readings: dict[str, AxisReading] = {}
         self._read_state()
         self._bank.reset_state(self._q.copy())
         self._stepper.reset_state(float(self._q[self._tail]))
@@ -451,6 +454,7 @@ class PybulletPlant:
     def step(self, n: int = 1) -> None:
         """Advance the simulation by ``n`` fixed steps."""
         self._check_open()
+        self._readings.clear()
         bank, stepper, tail = self._bank, self._stepper, self._tail
         c = self._client
         torque_mode = pb.TORQUE_CONTROL
@@ -517,6 +521,7 @@ class PybulletPlant:
             pos, vel = float(position), float(velocity)
         except (TypeError, ValueError):
             pos, vel = math.nan, math.nan
+        self._readings.pop(axis, None)
         if axis == "tail.bend":
             self._stepper.command(pos, vel)
         else:
@@ -524,6 +529,7 @@ class PybulletPlant:
 
     def enable(self, axis: str, on: bool = True) -> None:
         i = self._at(axis)[0]
+        self._readings.pop(axis, None)
         if axis == "tail.bend":
             self._stepper.enable(on)
         else:
@@ -536,12 +542,19 @@ class PybulletPlant:
 
     def reset_fault(self, axis: str) -> None:
         i = self._at(axis)[0]
+        self._readings.pop(axis, None)
         if axis == "tail.bend":
             self._stepper.reset_fault()
         else:
             self._bank.reset_fault(i)
 
     def read(self, axis: str) -> AxisReading:
+        r = self._readings.get(axis)
+        if r is None:
+            r = self._readings[axis] = self._read(axis)
+        return r
+
+    def _read(self, axis: str) -> AxisReading:
         i, sw_lo, sw_hi = self._at(axis)
         q = float(self._q[i])
         switch = q <= sw_lo or q >= sw_hi
@@ -608,6 +621,7 @@ class PybulletPlant:
         if pressed == self._estop:
             return
         self._estop = pressed
+        self._readings.clear()
         log.info("e-stop %s", "pressed" if pressed else "released")
         self._bank.set_power(not pressed, self._q.copy())
         self._stepper.set_power(not pressed)
