@@ -82,7 +82,10 @@ def crawl_one(
             raise ValueError(f"unknown crawl wave '{name}' (known: {known})") from None
         omega = 2.0 * math.pi * speed / period
         x = omega * t + phase * (fundamental / period)
-        s, c = _nan_sin(x), _nan_cos(x)
+        try:
+            s, c = math.sin(x), math.cos(x)
+        except ValueError:  # an infinite time: NaN, as numpy gives
+            s = c = math.nan
         w, wd, wdd = (c, -s, -c) if is_cos else (s, c, -s)
         amp = sign * scale * amp0
         q.append(off + amp * w)
