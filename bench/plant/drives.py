@@ -380,6 +380,22 @@ class DriveBank:
         div = self._effort_div[i]
         return e if div is None else e / div
 
+    def reading(self, i: int, q: float) -> tuple[float, float, float, int, int, int]:
+        """Everything drive ``i`` reports with its joint at ``q``, in one call: position,
+        velocity, effort, counts (as :meth:`read_counts`), status bits, fault code."""
+        cpu = self.read_cpu_f[i]
+        counts = math.floor(q * cpu)
+        e = float(self.effort[i])
+        div = self._effort_div[i]
+        return (
+            counts / cpu,
+            float(self.vel_meas[i]),
+            e if div is None else e / div,
+            counts,
+            self.status_bits(i),
+            int(self.fault[i]),
+        )
+
 
 @dataclass(frozen=True)
 class StepperParams:

@@ -557,29 +557,20 @@ class PybulletPlant:
     def _read(self, axis: str) -> AxisReading:
         i, sw_lo, sw_hi = self._at(axis)
         q = float(self._q[i])
-        switch = q <= sw_lo or q >= sw_hi
+        switch = LIMIT_SWITCH_BIT if q <= sw_lo or q >= sw_hi else 0
         if axis == "tail.bend":
             s = self._stepper
-            bits = s.status_bits() | (LIMIT_SWITCH_BIT if switch else 0)
             return AxisReading(
                 position=s.count * s.load_rad_per_ustep,
                 velocity=s.rate * s.load_rad_per_ustep,
                 effort=s.torque,
                 counts=s.count,
-                status=STATUS_OF_BITS[bits],
+                status=STATUS_OF_BITS[s.status_bits() | switch],
                 fault_code=s.fault,
             )
-        b = self._bank
-        k = i
-        counts = b.read_counts(k, q)
-        bits = b.status_bits(k) | (LIMIT_SWITCH_BIT if switch else 0)
+        pos, vel, effort, counts, bits, fault = self._bank.reading(i, q)
         return AxisReading(
-            position=counts / b.read_cpu_f[k],
-            velocity=float(b.vel_meas[k]),
-            effort=b.reported_effort(k),
-            counts=counts,
-            status=STATUS_OF_BITS[bits],
-            fault_code=FAULT_OF_CODE[int(b.fault[k])],
+            pos, vel, effort, counts, STATUS_OF_BITS[bits | switch], FAULT_OF_CODE[fault]
         )
 
     def force(self, side: str) -> ForceReading:
