@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bench.canbus.clock import BenchClock, to_ns
+from bench.canbus.clock import to_ns
 from bench.canbus.port import CanPort, RxFrame
 from bench.controller.geometry import (
     SetupPose,
@@ -917,7 +917,3 @@ class ReferenceController:
             lag = start + i * period - time.monotonic()
             if lag > 0:
                 time.sleep(lag)
-
-
-def make_clock() -> BenchClock:
-    return BenchClock()
