@@ -63,7 +63,7 @@ from bench.controller.states import (
     State,
 )
 from bench.device import load_device
-from bench.device.model import ArmModel, Device, JointRanges, Range
+from bench.device.model import JOINTS, ArmModel, Device, JointRanges, Range
 from bench.kinematics import ik
 from bench.kinematics.single import (
     IKOne,
@@ -117,7 +117,6 @@ class ControllerConfig:
     approach_accel: float = 0.2  # m/s^2
     approach_speed_rot: float = 0.5  # rad/s (grip rotation)
     approach_accel_rot: float = 1.0  # rad/s^2
-    range_tolerance_rad: float = 1e-6
     joint_speed_limit_rad_s: float = 1.5  # patient joints, on every crawl setpoint
     max_accel_m_s2: float = 5.0  # handle axes, setpoint to setpoint
     max_accel_rad_s2: float = 30.0
@@ -137,7 +136,6 @@ class DriveIn:
 
 @dataclass
 class HmiIn:
-    command: int = 0
     mode: int = 0
     speed_percent: float = 100.0
     repetitions: int = 1
@@ -190,7 +188,6 @@ class ReferenceController:
         self.plan_t0 = 0.0
         self.bend: BendPlan | None = None
         self.bend_t0 = 0.0
-        self.bend_target = 0.0
         self.setup_pose = SetupPose.default(self.device)
         self.active_s = 0.0  # active mode: crawl time along the path and its rate
         self.active_rate = 0.0
@@ -362,8 +359,7 @@ class ReferenceController:
         if not self.hmi.rom:
             return None
         ranges = []
-        for joint, mach in zip(("shoulder", "elbow", "wrist"), self.device.arm.ranges.as_tuple(),
-                               strict=True):  # fmt: skip
+        for joint, mach in zip(JOINTS, self.device.arm.ranges.as_tuple(), strict=True):
             lo, hi = self.hmi.rom.get(joint, (mach.min, mach.max))
             ranges.append(Range(lo, hi))
         return JointRanges(*ranges)
@@ -862,7 +858,6 @@ class ReferenceController:
 
     def _stepper(self) -> dict[str, float]:
         st = self.sm.state
-        target = 0.0
         if self.bend is not None and st is State.RUNNING:
             ang, _ = self.bend.angle(np.array([self._now() - self.bend_t0]))
             target = float(ang[0]) * (1 if self.hmi.bend_rad >= 0 else -1)
@@ -872,7 +867,6 @@ class ReferenceController:
             target = start * (1.0 - float(s))
         else:
             target = self.stepper_pos if st in (State.FAULT, State.ESTOP_LATCHED) else 0.0
-        self.bend_target = target
         if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT):
             cmd = StepperCommand.DISABLE
         elif self._fault_reset_cycles > 0:

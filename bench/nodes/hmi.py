@@ -11,14 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from bench.device.model import JOINTS
 from bench.nodes.base import Node, NodeConfig
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
     from bench.device.model import Device, JointRanges
     from bench.plant.api import Plant
-
-JOINTS = ("shoulder", "elbow", "wrist")
 
 
 @dataclass

@@ -565,6 +565,11 @@ class RecordBuilder:
             (float(t_s), int(state), int(mode), int(fault), int(cycle_count), float(phase))
         )
 
+    @property
+    def refusals(self) -> tuple[Refusal, ...]:
+        """The refusals recorded so far, oldest first."""
+        return tuple(self._refusals)
+
     def refusal(self, t_s: float, command: int, reason: int) -> None:
         self._refusals.append(Refusal(float(t_s), int(command), int(reason)))
 

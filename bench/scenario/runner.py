@@ -31,6 +31,7 @@ from bench.controller.states import Command, Mode, Reject, State
 from bench.device.model import JointRanges, Range
 from bench.errors import BenchError, BenchTimeout
 from bench.kinematics import fk
+from bench.plant.api import SIDES
 from bench.report.results import CheckResult, Ending, ScenarioResult, SideSeries, Timeseries
 from bench.report.writer import slug
 from bench.rig import BenchRig, unique_virtual_channel
@@ -56,7 +57,6 @@ log = logging.getLogger(__name__)
 SAMPLE_S = 0.005  # one record sample per control period
 LOG_SUFFIX = ".log"  # candump text: diffable, and python-can reads it back
 CRAWL_MODES = (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING)
-SIDES = ("left", "right")
 
 
 @dataclass
@@ -114,7 +114,6 @@ class ScenarioRun:
         self.checks: list[CheckResult] = []
         self.sessions: list[_Session] = []
         self._efforts: dict[str, tuple[float, float, float, float, float]] = {}
-        self._last_refusal: tuple[float, int] | None = None
         self.rig: BenchRig | None = None
         self.builder: RecordBuilder | None = None
 
@@ -208,7 +207,6 @@ class ScenarioRun:
             frames = poll()
             for f in frames:
                 b.rx(f)
-                self._watch_reply(f)
             return frames
 
         port.poll = recorded_poll  # type: ignore[method-assign]
@@ -243,13 +241,6 @@ class ScenarioRun:
                 self.progress(t, self.s.timeout_s)
 
         rig.observers.append(observe)
-
-    def _watch_reply(self, f: Any) -> None:
-        if f.decoded is None or f.decoded.name != "Controller_CommandReply":
-            return
-        v = f.decoded.values
-        if not int(v.get("Accepted", 1)):
-            self._last_refusal = (f.time_s, int(v.get("Reason", 0)))
 
     def _finalise(self, rig: BenchRig) -> RunRecord:
         b = self.builder
@@ -473,8 +464,8 @@ class ScenarioRun:
 
     def _expect(self, rig: BenchRig, step: ExpectStep) -> None:
         start = rig.now_s
-        since = start
-        self._last_refusal = None if step.reject is not None else self._last_refusal
+        b = self.builder
+        assert b is not None
 
         def problems() -> list[str]:
             out = []
@@ -487,11 +478,11 @@ class ScenarioRun:
             if step.mode is not None and v.mode != int(step.mode):
                 out.append(f"mode {v.mode} (expected {step.mode.name.lower()})")
             if step.reject is not None:
-                got = self._last_refusal
-                if got is None or got[0] < since:
+                got = [r for r in b.refusals if r.t_s >= start]  # answers to this step's commands
+                if not got:
                     out.append(f"no refusal seen (expected {step.reject.name.lower()})")
-                elif got[1] != int(step.reject):
-                    out.append(f"refusal {Reject(got[1]).name.lower()} "
+                elif got[-1].reason != int(step.reject):
+                    out.append(f"refusal {Reject(got[-1].reason).name.lower()} "
                                f"(expected {step.reject.name.lower()})")  # fmt: skip
             if step.position is not None:
                 p = step.position

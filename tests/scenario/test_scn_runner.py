@@ -63,3 +63,34 @@ def test_bench_run_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert report["scenarios"][0]["passed"] is False
     assert (tmp_path / "b" / "junit.xml").is_file()
     assert list((tmp_path / "b").glob("*.png")), "plots are written"
+
+
+REFUSAL = """\
+name: refusal
+description: START before SETUP is refused with not_set_up.
+steps:
+  - hmi: {command: start, mode: passive_sync}
+  - expect: {reject: EXPECTED, within_ms: 100}
+checks:
+  - final_state: {state: idle, fault: none}
+"""
+
+
+@pytest.mark.parametrize(
+    ("expected", "passed", "fragment"),
+    [
+        ("not_set_up", True, ""),
+        ("fault_active", False, "refusal not_set_up (expected fault_active)"),
+    ],
+)
+def test_expect_reject_names_the_refusal_seen(
+    tmp_path: Path, expected: str, passed: bool, fragment: str
+) -> None:
+    path = tmp_path / "refusal.yaml"
+    path.write_text(REFUSAL.replace("EXPECTED", expected))
+    [scenario] = load_scenario(path)
+    result = ScenarioRun(scenario).run().result
+    [expect] = [c for c in result.checks if c.name.startswith("expect.")]
+    assert expect.passed is passed, expect.describe()
+    assert fragment in expect.describe()
+    assert expect.line == 5
