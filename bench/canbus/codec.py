@@ -234,11 +234,12 @@ class Codec:
                 continue
             data[sig_name] = sig.default()
         for sig_name, value in values.items():
-            sig = spec.signals.get(sig_name)  # type: ignore[assignment]
-            if sig is None:
+            given = spec.signals.get(sig_name)
+            if given is None:
                 raise UnknownSignalError(
                     f"no such signal (signals: {', '.join(spec.signals)})", name, sig_name
                 )
+            sig = given
             if sig_name in (spec.crc, spec.counter):
                 continue
             v = float(value)
@@ -313,7 +314,8 @@ class Codec:
             values = lay.unpack(data)
         else:
             try:
-                values = spec.dbc.decode(bytes(data), decode_choices=False, scaling=True)  # type: ignore[assignment]
+                decoded: Any = spec.dbc.decode(bytes(data), decode_choices=False, scaling=True)
+                values = decoded
             except Exception as exc:
                 raise CodecError(f"cannot decode: {exc}", spec.name) from exc
         for sig_name, lo, hi in spec.rx_bounds:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import logging
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import TracebackType
 
@@ -100,6 +100,9 @@ class CanPort:
         #: not receive its own frames, but the other nodes on one host must hear each other
         self.loopback: set[int] = set()
         self._echo: list[can.Message] = []
+        #: called with every frame :meth:`poll` returns, accepted or rejected, in order (a run
+        #: record, a trace): what this port's users see, without wrapping its methods
+        self.rx_taps: list[Callable[[RxFrame], None]] = []
         self._closed = False
 
     # -- send -----------------------------------------------------------------------------
@@ -184,6 +187,9 @@ class CanPort:
                 out.append(f)
         if self.recorder is not None:
             self.recorder.flush()
+        for tap in self.rx_taps:
+            for f in out:
+                tap(f)
         return out
 
     def _check(self, msg: can.Message, now: float) -> RxFrame:

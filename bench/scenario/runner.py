@@ -200,16 +200,7 @@ class ScenarioRun:
             codec=rig.binding.codec,
         )
         self.builder = b
-        port = rig.host.port
-        poll = port.poll
-
-        def recorded_poll() -> list[Any]:
-            frames = poll()
-            for f in frames:
-                b.rx(f)
-            return frames
-
-        port.poll = recorded_poll  # type: ignore[method-assign]
+        rig.host.port.rx_taps.append(b.rx)
         sample_ns = round(SAMPLE_S * 1e9)
         load_ns = 1_000_000_000
         plant: Any = rig.plant

@@ -89,11 +89,19 @@ def test_a_node_that_raises_is_counted_and_the_others_go_on(
 ) -> None:
     node = bench.host.node("right.handle_z")
 
-    def boom(*_: object) -> None:
-        raise RuntimeError("simulated node bug")
+    class BrokenPlant:
+        """The node's view of the plant, with a bug in the reading it needs every step."""
 
-    node.update = boom  # type: ignore[method-assign,assignment]
-    node.tx = boom  # type: ignore[method-assign,assignment]
+        def __init__(self, plant: object) -> None:
+            self._plant = plant
+
+        def read(self, axis: str) -> object:
+            raise RuntimeError("simulated node bug")
+
+        def __getattr__(self, name: str) -> object:
+            return getattr(self._plant, name)
+
+    node.plant = BrokenPlant(node.plant)  # type: ignore[assignment]  # update and tx read it
     with caplog.at_level(logging.ERROR, logger="bench.nodes.host"):
         bench.run(0.05)
     assert bench.host.node_errors["right.handle_z.update"] == 50

@@ -1,0 +1,147 @@
+"""The compiled hot path: which modules the build compiles with mypyc, and the guard around them.
+
+Every simulated millisecond the bench polls the bus, runs the emulated nodes, steps the physics
+and encodes the frames that are due; every control period the reference controller runs. That
+loop is ordinary, type-checked Python. When the project is installed (``pip install .`` or
+``pip install -e .``) and mypyc and a C compiler are at hand, ``setup.py`` compiles the modules
+of :data:`COMPILED` into one extension (mypyc is part of mypy), which runs the closed loop about
+twice as fast. Without a compiler, or with ``BENCH_PURE=1`` at install time, the same modules run
+as plain Python: nothing else differs, and the results are the same bit for bit.
+
+The build writes the SHA-256 of every compiled source next to the package
+(:data:`DIGEST_FILE`). :func:`guard` (run by ``import bench``) compares them with the sources on
+disk: a compiled module whose source was edited after the build would otherwise run the old code,
+so then every module of the set loads from its source instead (all or none: compiled modules
+call each other's compiled classes directly) and a warning says to reinstall. ``BENCH_PURE=1``
+at run time loads the sources too. :func:`status` says which of these holds.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.machinery
+import importlib.util
+import json
+import os
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+#: the modules of the per-millisecond loop, compiled together (one mypyc group)
+COMPILED: tuple[str, ...] = (
+    "bench.canbus.binding",
+    "bench.canbus.clock",
+    "bench.canbus.codec",
+    "bench.canbus.crc",
+    "bench.canbus.faults",
+    "bench.canbus.layout",
+    "bench.canbus.load",
+    "bench.canbus.port",
+    "bench.canbus.recorder",
+    "bench.controller.faulty",
+    "bench.controller.geometry",
+    "bench.controller.plan",
+    "bench.controller.reference",
+    "bench.controller.states",
+    "bench.kinematics.single",
+    "bench.nodes.base",
+    "bench.nodes.codes",
+    "bench.nodes.drive",
+    "bench.nodes.force",
+    "bench.nodes.hmi",
+    "bench.nodes.host",
+    "bench.nodes.safety",
+    "bench.nodes.setup",
+    "bench.nodes.stepper",
+    "bench.plant.drives",
+    "bench.plant.pybullet_plant",
+)
+DIGEST_FILE = "_compiled.json"
+PURE_ENV = "BENCH_PURE"
+_PACKAGE = Path(__file__).resolve().parent
+_status = "pure Python (not compiled)"
+
+
+def source_path(module: str, root: Path = _PACKAGE.parent) -> Path:
+    return root.joinpath(*module.split(".")).with_suffix(".py")
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def digests(root: Path) -> dict[str, str]:
+    """SHA-256 of each compiled module's source under ``root`` (the folder holding bench/)."""
+    return {m: digest(source_path(m, root)) for m in COMPILED}
+
+
+def _built() -> dict[str, Any] | None:
+    try:
+        data = json.loads((_PACKAGE / DIGEST_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _has_extension(module: str) -> bool:
+    """Whether a compiled form of ``module`` sits beside its source (found without importing)."""
+    src = source_path(module)
+    return any(src.with_suffix(sfx).exists() for sfx in importlib.machinery.EXTENSION_SUFFIXES)
+
+
+class _SourceFinder:
+    """Loads the compiled set from the .py files (a meta path finder ahead of the default one)."""
+
+    def find_spec(self, name: str, path: Any = None, target: Any = None) -> Any:
+        if name not in COMPILED:
+            return None
+        return importlib.util.spec_from_file_location(name, source_path(name))
+
+
+def guard() -> None:
+    """Decide, once, whether the compiled modules may run (see the module docstring)."""
+    global _status
+    if not any(_has_extension(m) for m in COMPILED):
+        return  # a plain-Python install
+    built = _built()
+    reason = ""
+    if os.environ.get(PURE_ENV, "") not in ("", "0"):
+        reason = f"{PURE_ENV} is set"
+    else:
+        if built is None:
+            changed = list(COMPILED)
+            what = f"no {DIGEST_FILE} from the build"
+        else:
+            changed = [m for m in COMPILED if built.get(m) != _safe_digest(m)]
+            if changed:
+                first = source_path(changed[0]).relative_to(_PACKAGE.parent)
+                more = f" and {len(changed) - 1} more" if len(changed) > 1 else ""
+                what = f"sources changed since the build: {first}{more}"
+        if changed:
+            reason = what
+            warnings.warn(
+                f"bench: the compiled modules do not match their sources ({what}); running "
+                "them as plain Python, about half as fast. Reinstall (pip install -e .) to "
+                "compile them again.",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+    if reason:
+        if not any(isinstance(f, _SourceFinder) for f in sys.meta_path):
+            sys.meta_path.insert(0, _SourceFinder())
+        _status = f"pure Python ({reason})"
+    else:
+        _status = "compiled (mypyc)"
+
+
+def _safe_digest(module: str) -> str | None:
+    try:
+        return digest(source_path(module))
+    except OSError:
+        return None
+
+
+def status() -> str:
+    """How the hot path runs: "compiled (mypyc)" or "pure Python (why)"."""
+    return _status
