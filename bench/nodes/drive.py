@@ -60,6 +60,11 @@ class DriveNode(Node):
         self.sto = False
         self._reset_prev = False
         self._plant_enabled: bool | None = None
+        #: a setpoint arrived since the plant's drive was last commanded: a drive in interpolated
+        #: position mode takes each setpoint once and extrapolates it with the feed-forward until
+        #: the next; commanding it again every step would restart the extrapolation every step
+        self._fresh = False
+        self._commanded: DriveState | None = None  # the state the plant was last commanded in
         self._setpoint_msg = binding.message(f"{axis}.setpoint.position")
         self.transitions: list[tuple[float, DriveState, DriveState]] = []
 
@@ -80,6 +85,7 @@ class DriveNode(Node):
                 self.command = C.DISABLE_VOLTAGE
             self.position = roles[p + "position"]
             self.velocity = roles.get(p + "velocity", 0.0)
+            self._fresh = True
         sto = roles.get("safety.status.sto_active")
         if sto is None:
             sto = roles.get("safety.status.estop_latched")
@@ -185,14 +191,25 @@ class DriveNode(Node):
         self._go(S.OPERATION_ENABLED, t_s)
 
     def _drive_plant(self) -> None:
-        on = self.state in _ENABLED
-        if on != self._plant_enabled:
+        """Enable or disable the plant's drive with the state; command it when a setpoint came
+        in, or the state that decides the demand changed (the plant keeps the last command)."""
+        st = self.state
+        on = st in _ENABLED
+        changed = on != self._plant_enabled
+        if changed:
             self.plant.enable(self.axis, on)
             self._plant_enabled = on
-        if self.state == S.OPERATION_ENABLED:
-            self.plant.command(self.axis, self.position, self.velocity)
-        elif self.state == S.QUICK_STOP_ACTIVE and self.hold_position is not None:
-            self.plant.command(self.axis, self.hold_position, 0.0)
+        if st == S.OPERATION_ENABLED:
+            if self._fresh or changed or self._commanded != st:
+                self.plant.command(self.axis, self.position, self.velocity)
+                self._commanded = st
+        elif st == S.QUICK_STOP_ACTIVE and self.hold_position is not None:
+            if changed or self._commanded != st:
+                self.plant.command(self.axis, self.hold_position, 0.0)
+                self._commanded = st
+        else:
+            self._commanded = None
+        self._fresh = False
 
     # -- outputs --------------------------------------------------------------------------
     def tx(self, prefix: str, t_s: float) -> dict[str, float]:

@@ -36,6 +36,9 @@ class SetupNode(Node):
         self.watch = CommandWatch(self.config)
         self._cmd_msg = binding.message("setup.command.command")
         self._reset_prev = False
+        #: axis -> the target its drive was last commanded to (a profiled drive keeps ramping
+        #: to its last target; commanding the same target again changes nothing)
+        self._commanded: dict[str, float] = {}
 
     def rx_prefixes(self) -> list[str]:
         return ["setup.command"]
@@ -66,6 +69,7 @@ class SetupNode(Node):
         log.warning("%s: fault %s", self.name, code.name)
         self.fault_code = code
         self.state = SetupState.FAULT
+        self._commanded.clear()
         for axis in SETUP_AXES:
             self.plant.enable(axis, False)
 
@@ -82,28 +86,36 @@ class SetupNode(Node):
                 self.watch.last_ok_s = None
                 self.state = SetupState.IDLE
             return
-        readings = {axis: self.plant.read(axis) for axis in SETUP_AXES}
-        for r in readings.values():
+        plant = self.plant
+        readings = [plant.read(axis) for axis in SETUP_AXES]
+        for r in readings:
             if int(r.status) & _FAULT:
                 self._fault(FaultCode(int(r.fault_code)) if r.fault_code else FaultCode.INTERNAL)
                 return
         if self.state == SetupState.MOVING and self.watch.timed_out(t_s):
             self._fault(FaultCode.COMM_TIMEOUT)
             return
+        commanded = self._commanded
         if self.command == SetupCommand.MOVE and self.protocol_ok and self.targets:
             self.hold.clear()
             done = True
-            for axis, f in zip(SETUP_AXES, FIELDS, strict=True):
-                if f in self.targets:
-                    if int(readings[axis].status) & _DISABLED:  # an enabled drive needs no enable
-                        self.plant.enable(axis, True)
-                    self.plant.command(axis, self.targets[f])
-                    done &= abs(readings[axis].position - self.targets[f]) < IN_POSITION_TOL
+            for axis, f, r in zip(SETUP_AXES, FIELDS, readings, strict=True):
+                target = self.targets.get(f)
+                if target is None:
+                    continue
+                if int(r.status) & _DISABLED:  # an enabled drive needs no enable
+                    plant.enable(axis, True)  # (which drops the drive's last target)
+                    commanded.pop(axis, None)
+                if commanded.get(axis) != target:
+                    plant.command(axis, target)
+                    commanded[axis] = target
+                done = done and abs(r.position - target) < IN_POSITION_TOL
             self.state = SetupState.IN_POSITION if done else SetupState.MOVING
         elif self.state == SetupState.MOVING:
-            for axis in SETUP_AXES:
-                self.hold.setdefault(axis, readings[axis].position)
-                self.plant.command(axis, self.hold[axis])
+            for axis, r in zip(SETUP_AXES, readings, strict=True):
+                hold = self.hold.setdefault(axis, r.position)
+                plant.command(axis, hold)
+                commanded[axis] = hold
             self.state = SetupState.IDLE
 
     def tx(self, prefix: str, t_s: float) -> dict[str, float]:
