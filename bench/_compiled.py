@@ -54,6 +54,7 @@ COMPILED: tuple[str, ...] = (
     "bench.nodes.safety",
     "bench.nodes.setup",
     "bench.nodes.stepper",
+    "bench.plant.api",
     "bench.plant.drives",
     "bench.plant.pybullet_plant",
 )

@@ -15,6 +15,7 @@ Nothing raises out of a step because of what arrived on the bus: bad frames are 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections import Counter
 from collections.abc import Iterable
@@ -60,6 +61,8 @@ class _Periodic:
     due_ns: int
     #: role -> signal for the roles bound to ``message`` (Binding.to_signals for one message)
     signal_of: dict[str, str] = field(default_factory=dict)
+    #: role -> (signal, minimum, maximum, default): the mapping and Codec.clip in one table
+    clip_of: dict[str, tuple[str, float, float, float]] = field(default_factory=dict)
 
 
 class NodeHost:
@@ -106,6 +109,7 @@ class NodeHost:
         self._closed = False
         self._subs: dict[str, list[Node]] = {}
         self._periodic: list[_Periodic] = []
+        self._next_due_ns = 0  # the earliest due_ns of _periodic: no step looks before it
         self._protocol_msgs = set(self.binding.messages("controller.protocol"))
         self._build()
 
@@ -124,7 +128,11 @@ class NodeHost:
                         log.warning("%s has no GenMsgCycleTime: %s never sends it", msg, node)
                         continue
                     signal_of = {r: s for r, (m, s) in b.roles.items() if m == msg}
-                    self._periodic.append(_Periodic(node, prefix, msg, to_ns(cycle), 0, signal_of))
+                    clip = self.codec.spec(msg).clip_table
+                    clip_of = {r: (s, *clip[s]) for r, s in signal_of.items() if s in clip}
+                    self._periodic.append(
+                        _Periodic(node, prefix, msg, to_ns(cycle), 0, signal_of, clip_of)
+                    )
         sent = {p.message for p in self._periodic}
         self.port.loopback |= {self.codec.spec(m).frame_id for m in sent if m in self._subs}
 
@@ -209,22 +217,27 @@ class NodeHost:
 
     def _send_due(self) -> None:
         now = self.clock.now_ns
+        if now < self._next_due_ns:
+            return
         t = self.clock.now_s
         cache: dict[tuple[int, str], dict[str, float]] = {}
+        next_due = -1
         for p in self._periodic:
-            if now < p.due_ns:
-                continue
-            p.due_ns += p.period_ns
-            if p.due_ns <= now:  # fell behind (dt longer than the cycle): no burst
-                p.due_ns = now + p.period_ns
-            key = (id(p.node), p.prefix)
-            try:
-                values = cache.get(key)
-                if values is None:
-                    values = cache[key] = p.node.tx(p.prefix, t)
-                self.port.send(p.message, self.codec.clip(p.message, self._signals(p, values)))
-            except Exception:
-                self._node_error(p.node, f"tx {p.message}")
+            if now >= p.due_ns:
+                p.due_ns += p.period_ns
+                if p.due_ns <= now:  # fell behind (dt longer than the cycle): no burst
+                    p.due_ns = now + p.period_ns
+                key = (id(p.node), p.prefix)
+                try:
+                    values = cache.get(key)
+                    if values is None:
+                        values = cache[key] = p.node.tx(p.prefix, t)
+                    self.port.send(p.message, self._clipped(p, values))
+                except Exception:
+                    self._node_error(p.node, f"tx {p.message}")
+            if next_due < 0 or p.due_ns < next_due:
+                next_due = p.due_ns
+        self._next_due_ns = next_due
 
     def send_now(self, node: Node, prefix: str) -> None:
         """Send ``node``'s messages under ``prefix`` at once (an event, such as a new command);
@@ -237,10 +250,28 @@ class NodeHost:
             try:
                 if values is None:
                     values = node.tx(prefix, t)
-                self.port.send(p.message, self.codec.clip(p.message, self._signals(p, values)))
+                self.port.send(p.message, self._clipped(p, values))
             except Exception:
                 self._node_error(node, f"tx {p.message}")
             p.due_ns = now + p.period_ns
+            self._next_due_ns = min(self._next_due_ns, p.due_ns)
+
+    def _clipped(self, p: _Periodic, values: dict[str, float]) -> dict[str, float]:
+        """``codec.clip(p.message, self._signals(p, values))`` in one pass: the same values,
+        saturated into the DBC ranges, and the same errors for an unbound or unknown role."""
+        clip_of = p.clip_of
+        roles = self.binding.roles
+        out: dict[str, float] = {}
+        for role, v in values.items():
+            entry = clip_of.get(role)
+            if entry is None:
+                if role in roles:
+                    continue  # a role of another message under the same prefix
+                return self.codec.clip(p.message, self._signals(p, values))  # raises for it
+            sig, lo, hi, default = entry
+            fv = float(v)
+            out[sig] = min(max(fv, lo), hi) if math.isfinite(fv) else default
+        return out
 
     def _signals(self, p: _Periodic, values: dict[str, float]) -> dict[str, float]:
         """``binding.to_signals(values)[p.message]``: an unbound role raises as it does there."""
