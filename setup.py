@@ -59,8 +59,13 @@ def compiled_extensions() -> list:
     except ImportError:
         print("bench: mypyc is not installed: the hot path stays plain Python", file=sys.stderr)
         return []
-    # drop a digest file of an earlier build: until this one finishes, nothing is compiled
+    # drop what an earlier build left: its digests (until this build finishes, nothing counts
+    # as compiled) and compiled modules that are no longer in the set (they would shadow their
+    # sources)
     (HERE / "bench" / compiled["DIGEST_FILE"]).unlink(missing_ok=True)
+    for module, path in compiled["extension_modules"](HERE).items():
+        if module not in compiled["COMPILED"]:
+            path.unlink()
     paths = [str(compiled["source_path"](m, HERE).relative_to(HERE)) for m in compiled["COMPILED"]]
     SOURCE_DIGESTS.update(compiled["digests"](HERE))
     # the build environment may lack the type stubs of the test extra: an ignore comment that is

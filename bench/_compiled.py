@@ -54,7 +54,7 @@ COMPILED: tuple[str, ...] = (
     "bench.nodes.safety",
     "bench.nodes.setup",
     "bench.nodes.stepper",
-    "bench.plant.api",
+    "bench.plant.readings",
     "bench.plant.drives",
     "bench.plant.pybullet_plant",
 )
@@ -85,17 +85,26 @@ def _built() -> dict[str, Any] | None:
     return data if isinstance(data, dict) else None
 
 
-def _has_extension(module: str) -> bool:
-    """Whether a compiled form of ``module`` sits beside its source (found without importing)."""
-    src = source_path(module)
-    return any(src.with_suffix(sfx).exists() for sfx in importlib.machinery.EXTENSION_SUFFIXES)
+def extension_modules(root: Path = _PACKAGE.parent) -> dict[str, Path]:
+    """Module name -> compiled file, for every extension module under ``root``/bench."""
+    suffixes = sorted(importlib.machinery.EXTENSION_SUFFIXES, key=len, reverse=True)
+    out: dict[str, Path] = {}
+    for path in (root / "bench").rglob("*"):
+        sfx = next((x for x in suffixes if path.name.endswith(x)), None)
+        if sfx is not None and path.name != sfx:
+            rel = path.relative_to(root).with_name(path.name[: -len(sfx)])
+            out[".".join(rel.parts)] = path
+    return out
 
 
 class _SourceFinder:
     """Loads the compiled set from the .py files (a meta path finder ahead of the default one)."""
 
+    def __init__(self, modules: set[str]) -> None:
+        self.modules = modules
+
     def find_spec(self, name: str, path: Any = None, target: Any = None) -> Any:
-        if name not in COMPILED:
+        if name not in self.modules:
             return None
         return importlib.util.spec_from_file_location(name, source_path(name))
 
@@ -103,14 +112,19 @@ class _SourceFinder:
 def guard() -> None:
     """Decide, once, whether the compiled modules may run (see the module docstring)."""
     global _status
-    if not any(_has_extension(m) for m in COMPILED):
+    found = extension_modules()
+    if not found:
         return  # a plain-Python install
     built = _built()
+    stray = sorted(m for m in found if m not in COMPILED)
     reason = ""
     if os.environ.get(PURE_ENV, "") not in ("", "0"):
         reason = f"{PURE_ENV} is set"
     else:
-        if built is None:
+        if stray:
+            changed = stray
+            what = f"{found[stray[0]].name} is not part of this build"
+        elif built is None:
             changed = list(COMPILED)
             what = f"no {DIGEST_FILE} from the build"
         else:
@@ -130,7 +144,8 @@ def guard() -> None:
             )
     if reason:
         if not any(isinstance(f, _SourceFinder) for f in sys.meta_path):
-            sys.meta_path.insert(0, _SourceFinder())
+            modules = {m for m in (*COMPILED, *found) if source_path(m).is_file()}
+            sys.meta_path.insert(0, _SourceFinder(modules))
         _status = f"pure Python ({reason})"
     else:
         _status = "compiled (mypyc)"

@@ -26,7 +26,6 @@ from typing import TYPE_CHECKING
 
 from bench.nodes.base import CommandWatch, Node, NodeConfig
 from bench.nodes.codes import DriveCommand, DriveState, FaultCode
-from bench.plant.api import DriveStatus
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -39,7 +38,6 @@ C = DriveCommand
 
 _ENABLED = (S.OPERATION_ENABLED, S.QUICK_STOP_ACTIVE)
 _POWERED = (*_ENABLED, S.SWITCHED_ON)
-_FAULT = int(DriveStatus.FAULT)  # a plain int: IntFlag operators build a flag object per call
 
 
 class DriveNode(Node):
@@ -134,9 +132,9 @@ class DriveNode(Node):
                     self.watch.last_ok_s = None
                     self._go(S.SWITCH_ON_DISABLED, t_s)
         else:
-            reading = self.plant.read(self.axis)
-            if int(reading.status) & _FAULT:
-                self.fault(_plant_fault(int(reading.fault_code)), t_s)
+            plant_fault = self.plant.fault(self.axis)
+            if plant_fault:  # DriveFault.NONE is 0
+                self.fault(_plant_fault(int(plant_fault)), t_s)
             elif self.sto and self.state in _POWERED:
                 self.fault(FaultCode.ESTOP, t_s)
             elif self.state in _ENABLED and self.watch.timed_out(t_s):

@@ -18,7 +18,6 @@ log = logging.getLogger(__name__)
 AXIS = "tail.bend"
 DEFAULT_MAX_VELOCITY = 0.3  # rad/s at the stage when the command gives 0 ("driver default")
 AT_TARGET_TOL = 2e-4  # rad
-_FAULT = int(DriveStatus.FAULT)  # plain ints: IntFlag operators build a flag object per call
 _LOST_STEPS = int(DriveStatus.LOST_STEPS)
 
 
@@ -76,7 +75,7 @@ class StepperNode(Node):
         super().update(t_s, dt_s)
         reset = self.command == StepperCommand.FAULT_RESET
         edge, self._reset_prev = reset and not self._reset_prev, reset
-        r = self.plant.read(self.axis)
+        plant_fault = self.plant.fault(self.axis)
         if self.state == StepperState.FAULT:
             if edge:
                 self.plant.reset_fault(self.axis)
@@ -84,19 +83,19 @@ class StepperNode(Node):
                 self.watch.in_row = 0
                 self.watch.last_ok_s = None
                 self.state = StepperState.DISABLED
-        elif int(r.status) & _FAULT:
-            self._fault(FaultCode(int(r.fault_code)) if r.fault_code else FaultCode.INTERNAL)
+        elif plant_fault:  # DriveFault.NONE is 0
+            self._fault(FaultCode(int(plant_fault)))
         elif self.state != StepperState.DISABLED and self.watch.timed_out(t_s):
             self._fault(FaultCode.COMM_TIMEOUT)
         elif self.command == StepperCommand.DISABLE:
             self.state = StepperState.DISABLED
         elif self.command == StepperCommand.STOP:
             if self.state != StepperState.DISABLED:
-                self.profile_position = r.position
+                self.profile_position = self.plant.read(self.axis).position
                 self.state = StepperState.HOLDING
         elif self.command == StepperCommand.ENABLE and self.protocol_ok:
             if self.profile_position is None or self.state == StepperState.DISABLED:
-                self.profile_position = r.position
+                self.profile_position = self.plant.read(self.axis).position
             step = self.max_velocity * dt_s
             err = self.target - self.profile_position
             self.profile_position += max(-step, min(step, err))

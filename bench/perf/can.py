@@ -75,6 +75,9 @@ class IdealPlant:
         status = DriveStatus.OK if self._on[axis] else DriveStatus.DISABLED
         return AxisReading(p, 0.0, 0.0, round(p * 1e5), status, DriveFault.NONE)
 
+    def fault(self, axis: str) -> DriveFault:
+        return DriveFault.NONE
+
     def force(self, side: str) -> ForceReading:
         return ForceReading(0.0, 0.0, 0.0)
 

@@ -31,7 +31,7 @@ from bench.device import load_device
 from bench.device.model import Device
 from bench.errors import PlantError
 from bench.plant import api
-from bench.plant.api import AxisReading, ForceReading
+from bench.plant.api import AxisReading, DriveFault, ForceReading
 from bench.plant.drives import (
     FAULT_OF_CODE,
     LIMIT_SWITCH_BIT,
@@ -547,6 +547,12 @@ class PybulletPlant:
             self._stepper.reset_fault()
         else:
             self._bank.reset_fault(i)
+
+    def fault(self, axis: str) -> DriveFault:
+        i = self._at(axis)[0]
+        if axis == "tail.bend":
+            return self._stepper.fault
+        return FAULT_OF_CODE[int(self._bank.fault[i])]
 
     def read(self, axis: str) -> AxisReading:
         r = self._readings.get(axis)

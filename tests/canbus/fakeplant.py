@@ -122,6 +122,9 @@ class FakePlant:
             ax.position, ax.velocity, ax.effort, round(ax.position * 1e5), status, ax.fault
         )
 
+    def fault(self, axis: str) -> DriveFault:
+        return self._ax(axis).fault
+
     def force(self, side: str) -> ForceReading:
         return self.forces[side]
 

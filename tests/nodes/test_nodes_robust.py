@@ -98,6 +98,8 @@ def test_a_node_that_raises_is_counted_and_the_others_go_on(
         def read(self, axis: str) -> object:
             raise RuntimeError("simulated node bug")
 
+        fault = read
+
         def __getattr__(self, name: str) -> object:
             return getattr(self._plant, name)
 
