@@ -1,4 +1,4 @@
-"""Simulated drives: a vectorised bank of position-loop drives and a stepper with a step generator.
+"""Simulated drives: a bank of position-loop drives and a stepper with a step generator.
 
 Both work in load units (m or rad at the axis) and return the effort to apply to the joint, so the
 plant can hand one torque vector to the physics per step. Nothing here knows about PyBullet.
@@ -16,39 +16,18 @@ to the pull-out torque at the maximum step rate.
 
 from __future__ import annotations
 
-import contextlib
-import importlib
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
-
-import numpy as np
-from numpy.typing import NDArray
 
 from bench.plant.api import DriveFault, DriveStatus
 
-
-def _clip_ufunc() -> Any:
-    """The clip ufunc itself: np.clip's Python wrapper costs more than the arithmetic here."""
-    for name in ("numpy._core.umath", "numpy.core.umath"):
-        with contextlib.suppress(ImportError):
-            fn = getattr(importlib.import_module(name), "clip", None)
-            if fn is not None:
-                return fn
-    return np.clip  # pragma: no cover
-
-
-uclip = _clip_ufunc()
-
 log = logging.getLogger(__name__)
 
-FloatArray = NDArray[np.float64]
-
-# Int forms of the enums for the per-call paths: comparing a numpy value with an IntEnum member
-# makes numpy look up __array_*__ attributes through the slow EnumType.__getattr__ (~3 us), and
-# every IntFlag ``|`` or ``DriveFault(code)`` builds or looks up an enum object. Status bits are
-# collected as ints and turned into a DriveStatus once, from a table.
+# Int forms of the enums for the per-call paths: every IntFlag ``|`` or ``DriveFault(code)``
+# builds or looks up an enum object. Status bits are collected as ints and turned into a
+# DriveStatus once, from a table.
 FAULT_NONE = int(DriveFault.NONE)
 FAULT_ESTOP = int(DriveFault.ESTOP)
 _DISABLED = int(DriveStatus.DISABLED)
@@ -94,7 +73,12 @@ class DriveParams:
 
 
 class DriveBank:
-    """All position drives of the plant, stepped together."""
+    """All position drives of the plant, stepped together.
+
+    The bank holds one entry per joint of the plant (joints without a drive are idle entries)
+    and works on plain floats, drive by drive: with a handful of drives, numpy's cost per call
+    is more than the arithmetic, and compiled (see bench/_compiled.py) these loops run as C.
+    """
 
     def __init__(self, params: list[DriveParams], dt_s: float) -> None:
         self.params = params
@@ -102,105 +86,96 @@ class DriveBank:
         self.index = {p.name: i for i, p in enumerate(params)}
         self.dt = dt_s
         n = len(params)
-        a = np.array
-        self.ratio = a([p.ratio for p in params], dtype=float)
-        self.umax = a([p.effort_limit for p in params], dtype=float)
-        self.vmax = a([p.speed_limit for p in params], dtype=float)
-        self.loop_cpu = a([p.loop_counts_per_unit for p in params], dtype=float)
-        self.read_cpu = a([p.read_counts_per_unit for p in params], dtype=float)
-        self.coulomb = a([p.coulomb for p in params], dtype=float)
-        self.viscous = a([p.viscous for p in params], dtype=float)
-        inertia = a([p.inertia for p in params], dtype=float)
-        self.lo = a([p.travel_min for p in params], dtype=float)
-        self.hi = a([p.travel_max for p in params], dtype=float)
-        wv = a([p.bandwidth_rad_s for p in params], dtype=float)
+        self.n = n
+        self.ratio = [float(p.ratio) for p in params]
+        self.umax = [float(p.effort_limit) for p in params]
+        self.vmax = [float(p.speed_limit) for p in params]
+        self.loop_cpu = [float(p.loop_counts_per_unit) for p in params]
+        self.read_cpu = [float(p.read_counts_per_unit) for p in params]
+        self.coulomb = [float(p.coulomb) for p in params]
+        self.viscous = [float(p.viscous) for p in params]
+        inertia = [float(p.inertia) for p in params]
+        self.lo = [float(p.travel_min) for p in params]
+        self.hi = [float(p.travel_max) for p in params]
+        wv = [float(p.bandwidth_rad_s) for p in params]
         # velocity PI with its zero at wv/4, position P at wv/4: a well-damped cascade
-        self.kv = inertia * wv
-        self.kp = 0.25 * wv
-        self.kiv_dt = self.kv * 0.25 * wv * dt_s
+        self.kv = [m * w for m, w in zip(inertia, wv, strict=True)]
+        self.kp = [0.25 * w for w in wv]
+        self.kiv_dt = [k * 0.25 * w * dt_s for k, w in zip(self.kv, wv, strict=True)]
         # Coulomb friction as a smooth sign: slope kept well inside the explicit-step stability
-        self.inv_veps = 1.0 / np.maximum(self.coulomb * dt_s / (0.2 * inertia), 1e-9)
+        self.inv_veps = [
+            1.0 / max(c * dt_s / (0.2 * m), 1e-9)
+            for c, m in zip(self.coulomb, inertia, strict=True)
+        ]
         # brake: stiff clamp with critical damping, limited to the brake effort
         wb = 0.1 / dt_s
-        self.kb = inertia * wb * wb
-        self.cb = 2.0 * inertia * wb
-        self.brake_max = a([p.brake_effort for p in params], dtype=float)
-        self.motor_effort = a([p.effort_unit_is_motor for p in params], dtype=bool)
-        self.driven = a([p.driven for p in params], dtype=bool)
-        self.profile_step = a([p.profile_speed * dt_s for p in params], dtype=float)
-        self.target = np.zeros(n)  # profiled axes: where the ramp goes
-        self.moving: set[int] = set()  # profiled axes on their ramp
-        self.profile_sat = np.zeros(n, dtype=bool)
-        self.inv_loop_cpu = 1.0 / self.loop_cpu
-        self.vel_per_count = self.inv_loop_cpu / dt_s
-        self.kp_per_count = self.kp * self.inv_loop_cpu
-        self.nvmax = -self.vmax
-        self.numax = -self.umax
-        # per-drive constants as Python floats for the per-call paths (indexing a numpy array
-        # costs more than the arithmetic): command, then the readings
-        self._cmd_consts = list(
-            zip(
-                self.lo.tolist(),
-                self.hi.tolist(),
-                self.vmax.tolist(),
-                self.kp.tolist(),
-                self.profile_step.tolist(),
-                strict=True,
-            )
-        )
-        self._umax_f = self.umax.tolist()
-        self._vmax_f = self.vmax.tolist()
-        self.read_cpu_f = self.read_cpu.tolist()
+        self.kb = [m * wb * wb for m in inertia]
+        self.cb = [2.0 * m * wb for m in inertia]
+        self.brake_max = [float(p.brake_effort) for p in params]
+        self.motor_effort = [bool(p.effort_unit_is_motor) for p in params]
+        self.driven = [bool(p.driven) for p in params]
+        self.driven_index = [i for i in range(n) if self.driven[i]]
+        self.profile_step = [float(p.profile_speed) * dt_s for p in params]
+        self.inv_loop_cpu = [1.0 / c for c in self.loop_cpu]
+        self.vel_per_count = [c / dt_s for c in self.inv_loop_cpu]
+        self.kp_per_count = [k * c for k, c in zip(self.kp, self.inv_loop_cpu, strict=True)]
+        self.nvmax = [-v for v in self.vmax]
+        self.numax = [-u for u in self.umax]
         # reported effort = effort / ratio (servo: motor torque) or effort (setup axis: force)
-        self._effort_div = [
-            r if m else None
-            for r, m in zip(self.ratio.tolist(), self.motor_effort.tolist(), strict=True)
+        self._effort_div: list[float | None] = [
+            r if m else None for r, m in zip(self.ratio, self.motor_effort, strict=True)
         ]
-        # state
-        self.sp = np.zeros(n)  # position demand (extrapolated with vff after a command)
-        self.sp_term = np.zeros(n)  # kp * sp + vff, the demand's part of the velocity command
-        self.vff = np.zeros(n)
-        self.vff_dt = np.zeros(n)  # vff * dt while extrapolating, else 0
-        self.expiry = np.zeros(n, dtype=np.int64)  # step at which extrapolation stops
+        self._h_steps = max(1, int(round(EXTRAPOLATION_HORIZON_S / dt_s)))
+        # state (reset_state sets it)
+        zeros = [0.0] * n
+        self.target = list(zeros)  # profiled axes: where the ramp goes
+        self.moving: set[int] = set()  # profiled axes on their ramp
+        self.profile_sat = [False] * n
+        self.sp = list(zeros)  # position demand (extrapolated with vff after a command)
+        self.sp_term = list(zeros)  # kp * sp + vff, the demand's part of the velocity command
+        self.vff = list(zeros)
+        self.vff_dt = list(zeros)  # vff * dt while extrapolating, else 0
+        self.expiry = [0] * n  # step at which extrapolation stops
         self.next_expiry = -1  # earliest pending expiry (-1: none)
         self.steps = 0
-        self.integ = np.zeros(n)
-        self.counts = np.zeros(n)  # feedback encoder counts (float)
-        self.vel_meas = np.zeros(n)
-        self.effort = np.zeros(n)  # drive output at the load (motor effort * ratio, or brake)
-        self.v_raw = np.zeros(n)  # velocity demand before its limit (for the status flags)
-        self.u_raw = np.zeros(n)  # effort demand before its limit
-        self.brake_pos = np.zeros(n)
-        self.enabled = np.zeros(n, dtype=bool)
-        self.active = np.zeros(n, dtype=bool)  # enabled, powered and not faulted
+        self.integ = list(zeros)
+        self.counts = list(zeros)  # feedback encoder counts (whole numbers, as floats)
+        self.vel_meas = list(zeros)
+        self.effort = list(zeros)  # drive output at the load (motor effort * ratio, or brake)
+        self.v_raw = list(zeros)  # velocity demand before its limit (for the status flags)
+        self.u_raw = list(zeros)  # effort demand before its limit
+        self.brake_pos = list(zeros)
+        self.enabled = [False] * n
+        self.active = [False] * n  # enabled, powered and not faulted
         self.all_active = False
-        self.fault = np.zeros(n, dtype=np.int64)
-        self.flag_pos = np.zeros(n, dtype=bool)
+        self.fault = [FAULT_NONE] * n
+        self.flag_pos = [False] * n
         self.powered = True
-        self._h_steps = max(1, int(round(EXTRAPOLATION_HORIZON_S / dt_s)))
 
     # --- commands (off the hot path) ------------------------------------------------------
-    def reset_state(self, positions: FloatArray) -> None:
+    def reset_state(self, positions: Sequence[float]) -> None:
         """Power-up at ``positions``: disabled, brakes holding there, setpoints there."""
-        self.sp[:] = positions
-        self.vff[:] = 0.0
-        self.vff_dt[:] = 0.0
-        self.expiry[:] = 0
+        n = self.n
+        pos = [float(x) for x in positions]
+        self.sp = list(pos)
+        self.vff = [0.0] * n
+        self.vff_dt = [0.0] * n
+        self.expiry = [0] * n
         self.next_expiry = -1
         self.steps = 0
-        self.integ[:] = 0.0
-        self.sense(positions)
-        self.sp_term = self.kp * self.sp
-        self.target[:] = positions
+        self.integ = [0.0] * n
+        self.sense(pos)
+        self.sp_term = [k * x for k, x in zip(self.kp, pos, strict=True)]
+        self.target = list(pos)
         self.moving.clear()
-        self.profile_sat[:] = False
-        self.effort[:] = 0.0
-        self.v_raw[:] = 0.0
-        self.u_raw[:] = 0.0
-        self.brake_pos[:] = positions
-        self.enabled[:] = False
-        self.fault[:] = FAULT_NONE
-        self.flag_pos[:] = False
+        self.profile_sat = [False] * n
+        self.effort = [0.0] * n
+        self.v_raw = [0.0] * n
+        self.u_raw = [0.0] * n
+        self.brake_pos = list(pos)
+        self.enabled = [False] * n
+        self.fault = [FAULT_NONE] * n
+        self.flag_pos = [False] * n
         self.powered = True
         self._update_active()
 
@@ -212,19 +187,19 @@ class DriveBank:
                 )
             self._set_fault(i, DriveFault.INVALID_COMMAND)
             return
-        lo, hi, vmax, kp, profile_step = self._cmd_consts[i]
-        clamped = min(max(position, lo), hi)
+        clamped = min(max(position, self.lo[i]), self.hi[i])
         self.flag_pos[i] = clamped != position
-        if profile_step > 0.0:
+        if self.profile_step[i] > 0.0:
             self.target[i] = clamped
             if clamped != self.sp[i]:
                 self.moving.add(i)
             return
+        vmax = self.vmax[i]
         vff = 0.0 if clamped != position else min(max(velocity, -vmax), vmax)
         self.sp[i] = clamped
         self.vff[i] = vff
         self.vff_dt[i] = vff * self.dt
-        self.sp_term[i] = kp * clamped + vff
+        self.sp_term[i] = self.kp[i] * clamped + vff
         if vff != 0.0:
             expiry = self.steps + self._h_steps
             self.expiry[i] = expiry
@@ -232,15 +207,16 @@ class DriveBank:
                 self.next_expiry = expiry
 
     def enable(self, i: int, on: bool, position: float) -> None:
-        if bool(on) == bool(self.enabled[i]):
+        if bool(on) == self.enabled[i]:
             return  # nothing changes (an enabled drive is never faulted: _set_fault disables it)
         if on and self.fault[i] == FAULT_NONE and self.powered:
             # bumpless: demand = actual, integrator takes over the brake's holding effort
-            self.sp[i] = min(max(position, self.lo[i]), self.hi[i])
+            sp = min(max(position, self.lo[i]), self.hi[i])
+            self.sp[i] = sp
             self.vff[i] = 0.0
             self.vff_dt[i] = 0.0
-            self.sp_term[i] = self.kp[i] * self.sp[i]
-            self.target[i] = self.sp[i]
+            self.sp_term[i] = self.kp[i] * sp
+            self.target[i] = sp
             self.moving.discard(i)
             self.integ[i] = min(max(self.effort[i], -self.umax[i]), self.umax[i])
         if not on:
@@ -254,12 +230,12 @@ class DriveBank:
         self.fault[i] = FAULT_NONE
         self._update_active()
 
-    def set_power(self, on: bool, positions: FloatArray) -> None:
+    def set_power(self, on: bool, positions: Sequence[float]) -> None:
         """E-stop: cut power (fault every drive, brakes engage) or restore it."""
         self.powered = on
         if not on:
-            for i in np.flatnonzero(self.driven):
-                self._set_fault(int(i), DriveFault.ESTOP, float(positions[i]))
+            for i in self.driven_index:
+                self._set_fault(i, DriveFault.ESTOP, float(positions[i]))
         self._update_active()
 
     def _set_fault(self, i: int, code: DriveFault, position: float | None = None) -> None:
@@ -271,61 +247,74 @@ class DriveBank:
         self._update_active()
 
     def _update_active(self) -> None:
-        self.active[:] = (self.enabled & (self.fault == FAULT_NONE) & self.powered) | ~self.driven
-        self.all_active = bool(self.active.all())
+        powered = self.powered
+        self.active = [
+            (on and code == FAULT_NONE and powered) or not driven
+            for on, code, driven in zip(self.enabled, self.fault, self.driven, strict=True)
+        ]
+        self.all_active = all(self.active)
 
     # --- hot path -------------------------------------------------------------------------
-    def update(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+    def update(self, q: Sequence[float], qd: Sequence[float]) -> list[float]:
         """Sense the new joint state, then return the effort to apply at each joint for the next
-        step (drive output minus Coulomb friction). ``q`` and ``qd`` are the true state: the
-        loop sees only its encoder, the brakes and the friction see the truth."""
-        # encoder: counts, velocity from the count difference
-        cnt = q * self.loop_cpu
-        np.floor(cnt, out=cnt)
-        vm = cnt - self.counts
-        vm *= self.vel_per_count
-        self.vel_meas = vm
-        self.counts = cnt
+        step (drive output minus Coulomb friction; 0 at joints without a drive). ``q`` and
+        ``qd`` are the true state: the loop sees only its encoder, the brakes and the friction
+        see the truth."""
         self.steps += 1
-        if self.next_expiry >= 0:
-            self.sp += self.vff_dt
-            np.minimum(np.maximum(self.sp, self.lo), self.hi, out=self.sp)
-            self.sp_term = self.kp * self.sp + self.vff
-            if self.steps >= self.next_expiry:
+        steps = self.steps
+        if self.next_expiry >= 0:  # extrapolate the demands with their feed-forward
+            sp, vff_dt, vff, lo, hi, kp = self.sp, self.vff_dt, self.vff, self.lo, self.hi, self.kp
+            for i in self.driven_index:
+                x = min(max(sp[i] + vff_dt[i], lo[i]), hi[i])
+                sp[i] = x
+                self.sp_term[i] = kp[i] * x + vff[i]
+            if steps >= self.next_expiry:
                 self._expire()
         if self.moving:
             self._ramp()
-        # cascade: position P (+ feed-forward) -> velocity limit -> velocity PI -> effort limit
-        v = self.sp_term - self.kp_per_count * cnt
-        self.v_raw = v
-        v = uclip(v, self.nvmax, self.vmax)
-        v -= vm
-        u = self.kv * v
-        u += self.integ
-        self.u_raw = u
-        u = uclip(u, self.numax, self.umax)
-        v *= self.kiv_dt
-        self.integ += v
-        if not self.steps & 15:  # integrator clamped to the effort limit (anti-windup)
-            uclip(self.integ, self.numax, self.umax, out=self.integ)
-        if not self.all_active:
-            brake = self.kb * (self.brake_pos - q) - self.cb * qd
-            np.minimum(np.maximum(brake, -self.brake_max), self.brake_max, out=brake)
-            np.copyto(u, brake, where=~self.active)
-            self.integ *= self.active  # a disabled drive forgets its integral
-        self.effort = u
-        f = qd * self.inv_veps
-        np.tanh(f, out=f)
-        f *= self.coulomb
-        return u - f
+        out = [0.0] * self.n
+        loop_cpu, counts, vel_per_count = self.loop_cpu, self.counts, self.vel_per_count
+        sp_term, kp_per_count, vmax, nvmax = (
+            self.sp_term, self.kp_per_count, self.vmax, self.nvmax
+        )  # fmt: skip
+        kv, integ, umax, numax, kiv_dt = self.kv, self.integ, self.umax, self.numax, self.kiv_dt
+        vel_meas, v_raw, u_raw, effort = self.vel_meas, self.v_raw, self.u_raw, self.effort
+        inv_veps, coulomb, active = self.inv_veps, self.coulomb, self.active
+        all_active = self.all_active
+        windup = not steps & 15  # integrator clamped to the effort limit (anti-windup)
+        for i in self.driven_index:
+            # encoder: counts, velocity from the count difference
+            cnt = float(math.floor(q[i] * loop_cpu[i]))
+            vm = (cnt - counts[i]) * vel_per_count[i]
+            vel_meas[i] = vm
+            counts[i] = cnt
+            # cascade: position P (+ feed-forward) -> velocity limit -> velocity PI -> limit
+            v = sp_term[i] - kp_per_count[i] * cnt
+            v_raw[i] = v
+            v = min(max(v, nvmax[i]), vmax[i]) - vm
+            u = kv[i] * v + integ[i]
+            u_raw[i] = u
+            u = min(max(u, numax[i]), umax[i])
+            acc = integ[i] + v * kiv_dt[i]
+            if windup:
+                acc = min(max(acc, numax[i]), umax[i])
+            if not all_active and not active[i]:  # brake; a disabled drive forgets its integral
+                bmax = self.brake_max[i]
+                brake = self.kb[i] * (self.brake_pos[i] - q[i]) - self.cb[i] * qd[i]
+                u = min(max(brake, -bmax), bmax)
+                acc = 0.0
+            integ[i] = acc
+            effort[i] = u
+            out[i] = u - math.tanh(qd[i] * inv_veps[i]) * coulomb[i]
+        return out
 
     def _ramp(self) -> None:
         """Advance the profiled axes' demand towards their targets (off the common path)."""
         for i in list(self.moving):
             if not self.active[i]:
                 continue
-            step = float(self.profile_step[i])
-            d = min(max(float(self.target[i] - self.sp[i]), -step), step)
+            step = self.profile_step[i]
+            d = min(max(self.target[i] - self.sp[i], -step), step)
             self.sp[i] += d
             self.profile_sat[i] = abs(d) >= step
             self.vff[i] = d / self.dt
@@ -336,17 +325,22 @@ class DriveBank:
             self.sp_term[i] = self.kp[i] * self.sp[i] + self.vff[i]
 
     def _expire(self) -> None:
-        done = self.expiry <= self.steps
-        self.vff_dt[done] = 0.0
-        self.vff[done] = 0.0
-        self.sp_term = self.kp * self.sp + self.vff
-        pending = self.expiry[(self.expiry > self.steps) & (self.vff_dt != 0.0)]
-        self.next_expiry = int(pending.min()) if pending.size else -1
+        steps = self.steps
+        pending = -1
+        for i in range(self.n):
+            e = self.expiry[i]
+            if e <= steps:
+                self.vff_dt[i] = 0.0
+                self.vff[i] = 0.0
+            elif self.vff_dt[i] != 0.0 and (pending < 0 or e < pending):
+                pending = e
+            self.sp_term[i] = self.kp[i] * self.sp[i] + self.vff[i]
+        self.next_expiry = pending
 
-    def sense(self, q: FloatArray) -> None:
+    def sense(self, q: Sequence[float]) -> None:
         """Set the encoder to the state ``q`` (at power-up)."""
-        self.counts = np.floor(q * self.loop_cpu)
-        self.vel_meas = np.zeros_like(q)
+        self.counts = [float(math.floor(x * c)) for x, c in zip(q, self.loop_cpu, strict=True)]
+        self.vel_meas = [0.0] * self.n
 
     # --- readings ---------------------------------------------------------------------------
     def status(self, i: int) -> DriveStatus:
@@ -356,9 +350,9 @@ class DriveBank:
         """:meth:`status` as an int."""
         if self.active[i]:
             bits = 0
-            if abs(self.u_raw[i]) > self._umax_f[i]:
+            if abs(self.u_raw[i]) > self.umax[i]:
                 bits = _TORQUE_LIMIT
-            if abs(self.v_raw[i]) > self._vmax_f[i] or self.profile_sat[i]:
+            if abs(self.v_raw[i]) > self.vmax[i] or self.profile_sat[i]:
                 bits |= _VELOCITY_LIMIT
         else:
             bits = _DISABLED
@@ -370,30 +364,30 @@ class DriveBank:
 
     def position(self, i: int) -> float:
         """The feedback encoder's position of drive ``i``."""
-        return float(self.counts[i] * self.inv_loop_cpu[i])
+        return self.counts[i] * self.inv_loop_cpu[i]
 
     def read_counts(self, i: int, q: float) -> int:
-        return math.floor(q * self.read_cpu_f[i])
+        return math.floor(q * self.read_cpu[i])
 
     def reported_effort(self, i: int) -> float:
-        e = float(self.effort[i])
+        e = self.effort[i]
         div = self._effort_div[i]
         return e if div is None else e / div
 
     def reading(self, i: int, q: float) -> tuple[float, float, float, int, int, int]:
         """Everything drive ``i`` reports with its joint at ``q``, in one call: position,
         velocity, effort, counts (as :meth:`read_counts`), status bits, fault code."""
-        cpu = self.read_cpu_f[i]
+        cpu = self.read_cpu[i]
         counts = math.floor(q * cpu)
-        e = float(self.effort[i])
+        e = self.effort[i]
         div = self._effort_div[i]
         return (
             counts / cpu,
-            float(self.vel_meas[i]),
+            self.vel_meas[i],
             e if div is None else e / div,
             counts,
             self.status_bits(i),
-            int(self.fault[i]),
+            self.fault[i],
         )
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
-import operator
 import os
 import sys
 import tempfile
@@ -40,7 +39,6 @@ from bench.plant.drives import (
     DriveParams,
     Stepper,
     StepperParams,
-    uclip,
 )
 from bench.plant.layout import (
     GRAVITY_M_S2,
@@ -260,15 +258,25 @@ class PybulletPlant:
             for jn, g in zip(("handle_phi", "wrist", "elbow"), _SHOULDER_MAP, strict=True):
                 sh_map[i, self._jpos[f"{s}_{jn}"]] = g
         b_mat -= p.joint_damping_Nms_per_rad.shoulder * sh_map.T @ sh_map
-        # end stops on every joint and both shoulders: s = S q, stop torque S^T (k pen - c s')
-        self._stop_map = np.vstack([np.eye(n), sh_map])
+        # end stops on every joint and both shoulders (s = row . q): past an end by pen, the
+        # stop pushes back with k pen - c s' along the row
         sh = p.joint_limits_rad.shoulder
-        self._stop_lo = np.concatenate([lo, [sh.min, sh.min]])
-        self._stop_hi = np.concatenate([hi, [sh.max, sh.max]])
         sh_inert = _driven_inertia(lay, f"{SIDES[0]}_elbow", through_passive=True)
         inert = np.concatenate([inert, [sh_inert, sh_inert]])
-        self._stop_k = inert * w * w
-        self._stop_c = 2.0 * inert * w
+        k_stop, c_stop = inert * w * w, 2.0 * inert * w
+        self._joint_stops = [
+            (j, float(lo[j]), float(hi[j]), float(k_stop[j]), float(c_stop[j])) for j in range(n)
+        ]
+        self._shoulder_stops = [
+            (
+                [(int(col), float(sh_map[i, col])) for col in np.flatnonzero(sh_map[i])],
+                float(sh.min),
+                float(sh.max),
+                float(k_stop[n + i]),
+                float(c_stop[n + i]),
+            )
+            for i in range(len(SIDES))
+        ]
         self._a, self._b, self._c0 = a_mat, b_mat, c0
         # constant efforts: the Z carriages carry their rotor's reflected mass as a URDF mass,
         # whose weight is not real; cancel it
@@ -294,7 +302,7 @@ class PybulletPlant:
         self._t_range, self._t_res = sens.handle_torque_range_Nm, sens.handle_torque_resolution_Nm
         self._grip_weight = m.handle.grip_mass_kg * GRAVITY_M_S2
         self._disturbance_limit = DISTURBANCE_LIMIT * max(
-            float(self._bank.umax.max()), st.holding_torque_Nm * m.tail.gear_ratio
+            max(self._bank.umax), st.holding_torque_Nm * m.tail.gear_ratio
         )
 
     def _build(self) -> None:
@@ -371,14 +379,12 @@ class PybulletPlant:
         self._effort: dict[str, tuple[float, float]] = {}
         self._effort_on = False
         self._base = self._c0.copy()
-        # tau = lin . [q, qd, 1]: everything linear in the state, and the constant efforts
-        self._lin = np.hstack([self._a, self._b, self._base[:, None]])
-        self._tau = np.zeros(self._n)
+        self._linear_rows()
         # readings of the current physics step: a reading is a function of the state, which only
         # step, reset, set_estop and the axis's own command/enable/reset_fault change
         self._readings: dict[str, AxisReading] = {}
         self._read_state()
-        self._bank.reset_state(self._q.copy())
+        self._bank.reset_state(list(self._q))
         self._stepper.reset_state(float(self._q[self._tail]))
         self._rng = np.random.default_rng(self._seed)
 
@@ -447,53 +453,76 @@ class PybulletPlant:
         for body, idx, _, _ in self._blocks:
             st += tuple(pb.getJointStates(body, idx, physicsClientId=self._client))
         self._states = st
-        self._x = np.array([y[0] for y in st] + [y[1] for y in st] + [1.0])
-        self._q = self._x[: self._n]
-        self._qd = self._x[self._n : 2 * self._n]
+        self._q = [y[0] for y in st]
+        self._qd = [y[1] for y in st]
+
+    def _linear_rows(self) -> None:
+        """The sparse rows of tau = c0 + A q + B qd (+ disturbances) for the hot path."""
+        a, b = self._a, self._b
+        self._rows = [
+            (
+                [(int(c), float(a[j, c])) for c in np.flatnonzero(a[j])],
+                [(int(c), float(b[j, c])) for c in np.flatnonzero(b[j])],
+            )
+            for j in range(self._n)
+        ]
+        self._base_list = [float(x) for x in self._base]
 
     def step(self, n: int = 1) -> None:
         """Advance the simulation by ``n`` fixed steps."""
         self._check_open()
         self._readings.clear()
-        bank, stepper, tail = self._bank, self._stepper, self._tail
         c = self._client
         torque_mode = pb.TORQUE_CONTROL
-        lin = self._lin
-        smap, lo, hi = self._stop_map, self._stop_lo, self._stop_hi
-        k, cs = self._stop_k, self._stop_c
         set_torques, step_sim, get_states = (
             pb.setJointMotorControlArray,
             pb.stepSimulation,
             pb.getJointStates,
         )
-        update, step_ctrl = bank.update, stepper.control
+        update, step_ctrl = self._bank.update, self._stepper.control
         (b0, idx0, _, n0), (b1, idx1, _, _) = self._blocks
-        nq = self._n
-        q, qd, st, tau = self._q, self._qd, self._states, self._tau
-        x = self._x
-        pos_of, vel_of = operator.itemgetter(0), operator.itemgetter(1)
+        rows, base, tail = self._rows, self._base_list, self._tail
+        stops, shoulder_stops = self._joint_stops, self._shoulder_stops
+        q, qd, st = self._q, self._qd, self._states
         for _ in range(n):
             tau = update(q, qd)
-            tau += lin.dot(x)  # viscous friction, belts, shoulder damping, constant efforts
-            s = smap.dot(q)
-            pen = uclip(s, lo, hi)
-            pen -= s
-            if pen.dot(pen) > 0.0:
-                tau += smap.T.dot(k * pen - cs * smap.dot(qd) * (pen != 0.0))
-            f = tau.tolist()
+            # everything linear in the state: viscous friction, belts, shoulder damping, efforts
+            for j, (row_q, row_v) in enumerate(rows):
+                t = base[j]
+                for col, g in row_q:
+                    t += g * q[col]
+                for col, g in row_v:
+                    t += g * qd[col]
+                tau[j] += t
+            # end stops: a stiff spring-damper past either end (joints, then the shoulders)
+            for j, lo, hi, k, cs in stops:
+                x = q[j]
+                if x < lo:
+                    tau[j] += k * (lo - x) - cs * qd[j]
+                elif x > hi:
+                    tau[j] += k * (hi - x) - cs * qd[j]
+            for cols, lo, hi, k, cs in shoulder_stops:
+                x = 0.0
+                v = 0.0
+                for col, g in cols:
+                    x += g * q[col]
+                    v += g * qd[col]
+                pen = lo - x if x < lo else (hi - x if x > hi else 0.0)
+                if pen != 0.0:
+                    f = k * pen - cs * v
+                    for col, g in cols:
+                        tau[col] += g * f
             js = st[tail]
-            f[tail] += step_ctrl(js[0], js[1])
-            set_torques(b0, idx0, torque_mode, forces=f[:n0], physicsClientId=c)
-            set_torques(b1, idx1, torque_mode, forces=f[n0:], physicsClientId=c)
+            tau[tail] += step_ctrl(js[0], js[1])
+            set_torques(b0, idx0, torque_mode, forces=tau[:n0], physicsClientId=c)
+            set_torques(b1, idx1, torque_mode, forces=tau[n0:], physicsClientId=c)
             if self._effort_on:
                 self._apply_effort()
             step_sim(physicsClientId=c)
             st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
-            x = np.array([*map(pos_of, st), *map(vel_of, st), 1.0])
-            q = x[:nq]
-            qd = x[nq : 2 * nq]
-        self._x = x
-        self._q, self._qd, self._states, self._tau = q, qd, st, tau
+            q = [y[0] for y in st]
+            qd = [y[1] for y in st]
+        self._q, self._qd, self._states = q, qd, st
         self._steps += n
         self._time = self._steps * self.dt_s
 
@@ -607,7 +636,7 @@ class PybulletPlant:
 
     def limit_switches(self) -> dict[str, bool]:
         out: dict[str, bool] = {}
-        q = self._q.tolist()
+        q = self._q
         for k_min, k_max, i, lo, hi in self._switch_keys:
             out[k_min] = q[i] <= lo
             out[k_max] = q[i] >= hi
@@ -620,7 +649,7 @@ class PybulletPlant:
         self._estop = pressed
         self._readings.clear()
         log.info("e-stop %s", "pressed" if pressed else "released")
-        self._bank.set_power(not pressed, self._q.copy())
+        self._bank.set_power(not pressed, list(self._q))
         self._stepper.set_power(not pressed)
 
     @property
@@ -670,7 +699,7 @@ class PybulletPlant:
         e = min(max(e, -bound), bound) if math.isfinite(e) else 0.0
         self._disturb[self._jpos[joint]] = e
         self._base = self._c0 + self._disturb
-        self._lin[:, -1] = self._base
+        self._base_list = [float(x) for x in self._base]
 
     def set_patient_effort(self, side: str, fx_N: float, fz_N: float) -> None:
         """Simulation only: the patient pulls the grip with (fx, fz) N in the machine frame (the
