@@ -43,7 +43,6 @@ log = logging.getLogger(__name__)
 DEFAULT_COUNTER = "Counter"
 DEFAULT_CRC = "CRC"
 COUNTER_MODULO = 16
-_UNKNOWN = ()  # tx_table's answer for a signal the message does not have
 
 
 def default_dbc_path() -> Path:
@@ -82,6 +81,23 @@ class SignalSpec:
 
 
 @dataclass(frozen=True)
+class TxSignal:
+    """What :meth:`Codec.encode` needs of one signal with a fast-path layout."""
+
+    lo: float  # the DBC's [minimum, maximum]
+    hi: float
+    start: int  # bit position, field mask, and the word with the field cleared
+    mask: int
+    keep: int
+    raw_min: int
+    raw_max: int
+    kind: int  # IDENTITY, LINEAR or LINEAR_INT (bench.canbus.layout)
+    scale: float
+    offset: float
+    to_raw: Any  # the conversion's numeric_scaled_to_raw (LINEAR_INT)
+
+
+@dataclass(frozen=True)
 class MessageSpec:
     """What the bench needs to know about one DBC message."""
 
@@ -102,7 +118,7 @@ class MessageSpec:
     #: (signal, lowest, highest) accepted on receive, in DBC order (half a step of tolerance)
     rx_bounds: tuple[tuple[str, float, float], ...] = ()
     #: with a layout: signal -> what encode needs of it (None for the counter and the CRC)
-    tx_table: Mapping[str, tuple[Any, ...] | None] = field(default_factory=dict)
+    tx_table: dict[str, TxSignal | None] = field(default_factory=dict)
     #: signal -> (minimum, maximum, default), for clip
     clip_table: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
 
@@ -187,16 +203,15 @@ class Codec:
             word = (word & ~(sl.mask << sl.start)) | ((raw & sl.mask) << sl.start)
         table = spec.tx_table
         for sig_name, value in values.items():
-            entry = table.get(sig_name, _UNKNOWN)
-            if entry is None:  # the counter or the CRC: not the caller's to set
-                continue
-            if entry is _UNKNOWN:
+            if sig_name not in table:
                 raise UnknownSignalError(
                     f"no such signal (signals: {', '.join(spec.signals)})", name, sig_name
                 )
-            lo, hi, start, mask, keep, raw_min, raw_max, kind, scale, offset, to_raw = entry
+            entry = table[sig_name]
+            if entry is None:  # the counter or the CRC: not the caller's to set
+                continue
             v = float(value)
-            if not math.isfinite(v) or not (lo <= v <= hi):
+            if not math.isfinite(v) or not (entry.lo <= v <= entry.hi):
                 sig = spec.signals[sig_name]
                 raise RangeError(
                     f"value {value!r} out of range [{sig.minimum}, {sig.maximum}]"
@@ -205,15 +220,16 @@ class Codec:
                     sig_name,
                 )
             # the conversions of bench.canbus.layout.SignalLayout.raw, inlined
+            kind = entry.kind
             if kind == IDENTITY:
                 raw = round(v)
             elif kind == LINEAR:
-                raw = round((v - offset) / scale)
+                raw = round((v - entry.offset) / entry.scale)
             else:
-                raw = int(to_raw(v))
-            if not raw_min <= raw <= raw_max:  # cantools decides what happens to it
+                raw = int(entry.to_raw(v))
+            if not entry.raw_min <= raw <= entry.raw_max:  # cantools decides what happens to it
                 return self.encode_cantools(name, values, counter)
-            word = (word & keep) | ((raw & mask) << start)
+            word = (word & entry.keep) | ((raw & entry.mask) << entry.start)
         payload = bytearray(word.to_bytes(lay.length, "little"))
         if spec.crc_byte is not None:
             payload[spec.crc_byte] = e2e_crc(spec.frame_id, payload, spec.crc_byte)
@@ -438,13 +454,13 @@ def _spec(m: DbcMessage, e2e: E2ESignals | None) -> MessageSpec:
         for n, sig in signals.items()
     )
     layout = layout_of(m, defaults)
-    table: dict[str, tuple[Any, ...] | None] = {}
+    table: dict[str, TxSignal | None] = {}
     if layout is not None:
         for sl in layout.signals:
             spec_of = signals[sl.name]
-            table[sl.name] = None if sl.name in (crc, counter) else (
+            table[sl.name] = None if sl.name in (crc, counter) else TxSignal(
                 spec_of.minimum, spec_of.maximum, sl.start, sl.mask, ~(sl.mask << sl.start),
-                sl.raw_min, sl.raw_max, sl.kind, sl.scale, sl.offset, sl.to_raw,
+                sl.raw_min, sl.raw_max, sl.kind, float(sl.scale), float(sl.offset), sl.to_raw,
             )  # fmt: skip
     return MessageSpec(
         name=m.name,

@@ -23,6 +23,7 @@ from bench.canbus.errors import CodecError, CounterError
 from bench.canbus.faults import FaultInjector
 from bench.canbus.load import BusLoadMeter
 from bench.canbus.recorder import Recorder
+from bench.canbus.virtual import FastVirtualBus
 
 log = logging.getLogger(__name__)
 
@@ -100,6 +101,10 @@ class CanPort:
         #: not receive its own frames, but the other nodes on one host must hear each other
         self.loopback: set[int] = set()
         self._echo: list[can.Message] = []
+        #: a bus that hands over its waiting frames in one call (FastVirtualBus.drain)
+        self._drain: Callable[[int], list[can.Message] | None] | None = (
+            bus.drain if isinstance(bus, FastVirtualBus) else None
+        )
         #: called with every frame :meth:`poll` returns, accepted or rejected, in order (a run
         #: record, a trace): what this port's users see, without wrapping its methods
         self.rx_taps: list[Callable[[RxFrame], None]] = []
@@ -153,17 +158,8 @@ class CanPort:
         now = self.clock.now_s
         out: list[RxFrame] = []
         raw: list[can.Message] = []
-        bus, stats, recorder, meter, inj = (
-            self.bus, self.stats, self.recorder, self.meter, self.injector
-        )  # fmt: skip
-        for _ in range(self.max_poll):
-            try:
-                msg = bus.recv(timeout=0)
-            except Exception as exc:  # a broken backend must not kill the node loop
-                log.warning("%s: recv failed: %s", self.name, exc)
-                break
-            if msg is None:
-                break
+        stats, recorder, meter, inj = self.stats, self.recorder, self.meter, self.injector
+        for msg in self._arrived():
             stats.received += 1
             if recorder is not None:
                 recorder.record(msg, now, is_rx=True)
@@ -190,6 +186,29 @@ class CanPort:
         for tap in self.rx_taps:
             for f in out:
                 tap(f)
+        return out
+
+    def _arrived(self) -> list[can.Message]:
+        """What the bus holds now, up to ``max_poll`` frames, without blocking."""
+        drain = self._drain
+        if drain is not None:
+            try:
+                got = drain(self.max_poll)
+            except Exception as exc:  # a broken backend must not kill the node loop
+                log.warning("%s: recv failed: %s", self.name, exc)
+                return []
+            if got is not None:
+                return got
+        out: list[can.Message] = []
+        for _ in range(self.max_poll):
+            try:
+                msg = self.bus.recv(timeout=0)
+            except Exception as exc:  # a broken backend must not kill the node loop
+                log.warning("%s: recv failed: %s", self.name, exc)
+                break
+            if msg is None:
+                break
+            out.append(msg)
         return out
 
     def _check(self, msg: can.Message, now: float) -> RxFrame:

@@ -86,12 +86,35 @@ class FastVirtualBus(VirtualBus):
             if bus_queue is own and not self.receive_own_messages:
                 continue
             msg_copy = copy_message(msg, timestamp, channel, bus_queue is not own)
+            if type(bus_queue) is queue.Queue and bus_queue.maxsize <= 0:
+                with bus_queue.not_full:  # Queue.put of an unbounded queue, without its calls
+                    bus_queue.queue.append(msg_copy)
+                    bus_queue.unfinished_tasks += 1
+                    bus_queue.not_empty.notify()
+                continue
             try:
                 bus_queue.put(msg_copy, block=True, timeout=timeout)
             except queue.Full:
                 all_sent = False
         if not all_sent:
             raise can.CanOperationError("Could not send message to one or more recipients")
+
+    def drain(self, limit: int) -> list[can.Message] | None:
+        """Up to ``limit`` waiting frames at once, oldest first: what ``recv(timeout=0)`` until
+        None would return, under one lock. None when that would not be the same (the bus has
+        filters, or logs each frame received): then call recv."""
+        if self._filters is not None or _LOG.isEnabledFor(self.RECV_LOGGING_LEVEL):
+            return None
+        self._check_if_open()
+        q = self.queue
+        if not q.queue:
+            return []
+        with q.mutex:
+            items = q.queue
+            n = min(len(items), limit)
+            out = [items.popleft() for _ in range(n)]
+            q.not_full.notify(n)
+        return out
 
     def recv(self, timeout: float | None = None) -> can.Message | None:
         """As :meth:`can.BusABC.recv`; a non-blocking call on an unfiltered bus goes straight
