@@ -255,7 +255,7 @@ class DriveBank:
         self.all_active = all(self.active)
 
     # --- hot path -------------------------------------------------------------------------
-    def update(self, q: Sequence[float], qd: Sequence[float]) -> list[float]:
+    def update(self, q: list[float], qd: list[float]) -> list[float]:
         """Sense the new joint state, then return the effort to apply at each joint for the next
         step (drive output minus Coulomb friction; 0 at joints without a drive). ``q`` and
         ``qd`` are the true state: the loop sees only its encoder, the brakes and the friction

@@ -264,10 +264,10 @@ class PybulletPlant:
         sh_inert = _driven_inertia(lay, f"{SIDES[0]}_elbow", through_passive=True)
         inert = np.concatenate([inert, [sh_inert, sh_inert]])
         k_stop, c_stop = inert * w * w, 2.0 * inert * w
-        self._joint_stops = [
+        self._joint_stops: list[tuple[int, float, float, float, float]] = [
             (j, float(lo[j]), float(hi[j]), float(k_stop[j]), float(c_stop[j])) for j in range(n)
         ]
-        self._shoulder_stops = [
+        self._shoulder_stops: list[tuple[list[tuple[int, float]], float, float, float, float]] = [
             (
                 [(int(col), float(sh_map[i, col])) for col in np.flatnonzero(sh_map[i])],
                 float(sh.min),
@@ -453,13 +453,13 @@ class PybulletPlant:
         for body, idx, _, _ in self._blocks:
             st += tuple(pb.getJointStates(body, idx, physicsClientId=self._client))
         self._states = st
-        self._q = [y[0] for y in st]
-        self._qd = [y[1] for y in st]
+        self._q: list[float] = [float(y[0]) for y in st]
+        self._qd: list[float] = [float(y[1]) for y in st]
 
     def _linear_rows(self) -> None:
         """The sparse rows of tau = c0 + A q + B qd (+ disturbances) for the hot path."""
         a, b = self._a, self._b
-        self._rows = [
+        self._rows: list[tuple[list[tuple[int, float]], list[tuple[int, float]]]] = [
             (
                 [(int(c), float(a[j, c])) for c in np.flatnonzero(a[j])],
                 [(int(c), float(b[j, c])) for c in np.flatnonzero(b[j])],
@@ -485,7 +485,7 @@ class PybulletPlant:
         stops, shoulder_stops = self._joint_stops, self._shoulder_stops
         q, qd, st = self._q, self._qd, self._states
         for _ in range(n):
-            tau = update(q, qd)
+            tau: list[float] = update(q, qd)
             # everything linear in the state: viscous friction, belts, shoulder damping, efforts
             for j, (row_q, row_v) in enumerate(rows):
                 t = base[j]
@@ -520,8 +520,8 @@ class PybulletPlant:
                 self._apply_effort()
             step_sim(physicsClientId=c)
             st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
-            q = [y[0] for y in st]
-            qd = [y[1] for y in st]
+            q = [float(y[0]) for y in st]
+            qd = [float(y[1]) for y in st]
         self._q, self._qd, self._states = q, qd, st
         self._steps += n
         self._time = self._steps * self.dt_s
