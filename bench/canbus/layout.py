@@ -51,6 +51,22 @@ class SignalLayout:
         return int(self.to_raw(value))
 
 
+@dataclass(frozen=True)
+class RxField:
+    """What :meth:`MessageLayout.unpack` needs of one signal (typed for the compiled path)."""
+
+    name: str
+    start: int
+    mask: int
+    sign_bit: int
+    full: int  # sign_bit << 1
+    kind: int
+    scale_f: float  # scale and offset as floats, for LINEAR (whose values are floats anyway)
+    offset_f: float
+    scale: Any  # as cantools keeps them, for LINEAR_INT (whose values stay ints)
+    offset: Any
+
+
 class MessageLayout:
     """Pack and unpack one message's signals (all little-endian integers, no multiplexing)."""
 
@@ -60,9 +76,20 @@ class MessageLayout:
         sigs = [_signal_layout(s) for s in message.signals]
         self.signals: tuple[SignalLayout, ...] = tuple(sigs)
         self.by_name: dict[str, SignalLayout] = {s.name: s for s in sigs}
-        #: per signal: (name, start, mask, sign_bit, sign_full, kind, scale, offset), for decode
-        self.unpack_table = tuple(
-            (s.name, s.start, s.mask, s.sign_bit, s.sign_bit << 1, s.kind, s.scale, s.offset)
+        #: per signal, what decode needs
+        self.unpack_table: tuple[RxField, ...] = tuple(
+            RxField(
+                s.name,
+                s.start,
+                s.mask,
+                s.sign_bit,
+                s.sign_bit << 1,
+                s.kind,
+                float(s.scale),
+                float(s.offset),
+                s.scale,
+                s.offset,
+            )  # fmt: skip
             for s in sigs
         )
         #: the payload of ``defaults`` (every signal given) as a little-endian integer
@@ -84,12 +111,18 @@ class MessageLayout:
     def unpack(self, data: bytes | bytearray) -> dict[str, float]:
         """Physical values of every signal, in DBC order, as cantools decodes them."""
         word = int.from_bytes(data, "little")
-        out: dict[str, float] = {}
-        for name, start, mask, sign_bit, full, kind, scale, offset in self.unpack_table:
-            raw = (word >> start) & mask
-            if raw & sign_bit:
-                raw -= full
-            out[name] = raw if kind == IDENTITY else raw * scale + offset
+        out: dict[str, Any] = {}
+        for f in self.unpack_table:
+            raw = (word >> f.start) & f.mask
+            if raw & f.sign_bit:
+                raw -= f.full
+            kind = f.kind
+            if kind == IDENTITY:
+                out[f.name] = raw
+            elif kind == LINEAR:
+                out[f.name] = raw * f.scale_f + f.offset_f
+            else:
+                out[f.name] = raw * f.scale + f.offset
         return out
 
 

@@ -150,6 +150,9 @@ class HmiIn:
 Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
 
 
+_REPLY = "Controller_CommandReply"
+
+
 class ReferenceController:
     """The executable model of the trainer firmware (see the module docstring)."""
 
@@ -211,6 +214,19 @@ class ReferenceController:
         ])  # fmt: skip
         self._speed_limit_list: list[float] = self._speed_limits.tolist()
         self._accel_limit_list: list[float] = self._accel_limits.tolist()
+        #: the messages sent at their own cycle, after the setpoints: (name, values, cycle ns)
+        self._cyclic: list[tuple[str, Callable[[], dict[str, float]], int]] = [
+            (name, values, to_ns(self.codec.spec(name).cycle_s or 0.1))
+            for name, values in (
+                ("Controller_State", self._state_values),
+                (_REPLY, self._reply_values),
+                ("Controller_Telemetry", self._telemetry),
+                ("Controller_Heartbeat", self._heartbeat),
+                ("ProtocolVersion", self._version),
+                ("TailStepper_Command", self._stepper),
+                ("Setup_Command", self._setup_cmd),
+            )
+        ]
 
     # ---------------------------------------------------------------------------- helpers
     @property
@@ -774,22 +790,18 @@ class ReferenceController:
             return int(DriveCommand.SHUTDOWN)
         return int(DriveCommand.ENABLE_OPERATION)
 
+    def _reply_values(self) -> dict[str, float]:
+        return self.reply
+
     def _send(self, now: float) -> None:
         ns = self.clock.now_ns
         self._send_setpoints()
-        for name, values in (
-            ("Controller_State", self._state_values),
-            ("Controller_CommandReply", lambda: self.reply),
-            ("Controller_Telemetry", self._telemetry),
-            ("Controller_Heartbeat", self._heartbeat),
-            ("ProtocolVersion", self._version),
-            ("TailStepper_Command", self._stepper),
-            ("Setup_Command", self._setup_cmd),
-        ):
-            force = name == "Controller_CommandReply" and self._reply_due
-            if force or ns >= self._due.get(name, 0):
-                cycle = self.codec.spec(name).cycle_s or 0.1
-                self._due[name] = ns + to_ns(cycle) - self._cycle_ns // 2
+        due = self._due
+        half = self._cycle_ns // 2
+        for name, values, cycle_ns in self._cyclic:
+            force = self._reply_due and name == _REPLY
+            if force or ns >= due.get(name, 0):
+                due[name] = ns + cycle_ns - half
                 self._safe_send(name, values())
         self._reply_due = False
         if self._fault_reset_cycles > 0:
