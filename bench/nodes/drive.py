@@ -22,10 +22,10 @@ stale or skipped counter, out-of-range value), protocol major version mismatch.
 from __future__ import annotations
 
 import logging
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Final
 
 from bench.nodes.base import CommandWatch, Node, NodeConfig
-from bench.nodes.codes import DriveCommand, DriveState, FaultCode
+from bench.nodes.codes import DriveCommand, DriveState, FaultCode, NodeState
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -37,6 +37,9 @@ S = DriveState
 C = DriveCommand
 
 _ENABLED = (S.OPERATION_ENABLED, S.QUICK_STOP_ACTIVE)
+_OPERATION_ENABLED: Final = S.OPERATION_ENABLED
+_ENABLE_OPERATION: Final = C.ENABLE_OPERATION
+_OPERATIONAL: Final = NodeState.OPERATIONAL
 _POWERED = (*_ENABLED, S.SWITCHED_ON)
 
 
@@ -64,6 +67,10 @@ class DriveNode(Node):
         self._fresh = False
         self._commanded: DriveState | None = None  # the state the plant was last commanded in
         self._setpoint_msg = binding.message(f"{axis}.setpoint.position")
+        self._status_prefix = f"{axis}.status"
+        self._status_keys = tuple(
+            f"{axis}.status.{k}" for k in ("state", "position", "velocity", "torque", "fault")
+        )
         self.transitions: list[tuple[float, DriveState, DriveState]] = []
 
     def rx_prefixes(self) -> list[str]:
@@ -115,6 +122,18 @@ class DriveNode(Node):
         self._go(S.FAULT_REACTION_ACTIVE, t_s)
 
     def update(self, t_s: float, dt_s: float) -> None:
+        if (
+            self.state is _OPERATION_ENABLED
+            and self.command is _ENABLE_OPERATION
+            and self.node_state is _OPERATIONAL
+            and not self.sto
+            and self.protocol_ok
+            and not self.plant.fault(self.axis)
+            and not self.watch.timed_out(t_s)
+        ):  # the steady state, in which the full path below changes nothing: drive the plant
+            self._reset_prev = False
+            self._drive_plant()
+            return
         super().update(t_s, dt_s)
         reset = self.command == C.FAULT_RESET
         reset_edge = reset and not self._reset_prev
@@ -211,16 +230,16 @@ class DriveNode(Node):
 
     # -- outputs --------------------------------------------------------------------------
     def tx(self, prefix: str, t_s: float) -> dict[str, float]:
-        if prefix != f"{self.axis}.status":
+        if prefix != self._status_prefix:
             return super().tx(prefix, t_s)
         r = self.plant.read(self.axis)
-        p = prefix + "."
+        k_state, k_pos, k_vel, k_torque, k_fault = self._status_keys
         return {
-            p + "state": int(self.state),
-            p + "position": r.position,
-            p + "velocity": r.velocity,
-            p + "torque": r.effort,
-            p + "fault": int(self.fault_code),
+            k_state: int(self.state),
+            k_pos: r.position,
+            k_vel: r.velocity,
+            k_torque: r.effort,
+            k_fault: int(self.fault_code),
         }
 
 
