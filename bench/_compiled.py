@@ -25,6 +25,8 @@ import json
 import os
 import sys
 import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -77,9 +79,9 @@ def digests(root: Path) -> dict[str, str]:
     return {m: digest(source_path(m, root)) for m in COMPILED}
 
 
-def _built() -> dict[str, Any] | None:
+def _built(root: Path) -> dict[str, Any] | None:
     try:
-        data = json.loads((_PACKAGE / DIGEST_FILE).read_text(encoding="utf-8"))
+        data = json.loads((root / "bench" / DIGEST_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     return data if isinstance(data, dict) else None
@@ -109,51 +111,60 @@ class _SourceFinder:
         return importlib.util.spec_from_file_location(name, source_path(name))
 
 
-def guard() -> None:
-    """Decide, once, whether the compiled modules may run (see the module docstring)."""
-    global _status
-    found = extension_modules()
+@dataclass(frozen=True)
+class Decision:
+    """What :func:`decide` found: how the hot path runs, and what to tell the user."""
+
+    compiled: bool
+    status: str  # "compiled (mypyc)" or "pure Python (why)"
+    warning: str = ""  # non-empty: the compiled modules are there but must not run
+    sources: frozenset[str] = frozenset()  # modules to load from their .py files
+
+
+def decide(root: Path = _PACKAGE.parent, env: Mapping[str, str] = os.environ) -> Decision:
+    """Whether the compiled modules under ``root``/bench may run (see the module docstring)."""
+    found = extension_modules(root)
     if not found:
-        return  # a plain-Python install
-    built = _built()
+        return Decision(False, "pure Python (not compiled)")
     stray = sorted(m for m in found if m not in COMPILED)
-    reason = ""
-    if os.environ.get(PURE_ENV, "") not in ("", "0"):
-        reason = f"{PURE_ENV} is set"
+    sources = frozenset(m for m in (*COMPILED, *found) if source_path(m, root).is_file())
+    if env.get(PURE_ENV, "") not in ("", "0"):
+        return Decision(False, f"pure Python ({PURE_ENV} is set)", "", sources)
+    built = _built(root)
+    what = ""
+    if stray:
+        what = f"{found[stray[0]].name} is not part of this build"
+    elif built is None:
+        what = f"no {DIGEST_FILE} from the build"
     else:
-        if stray:
-            changed = stray
-            what = f"{found[stray[0]].name} is not part of this build"
-        elif built is None:
-            changed = list(COMPILED)
-            what = f"no {DIGEST_FILE} from the build"
-        else:
-            changed = [m for m in COMPILED if built.get(m) != _safe_digest(m)]
-            if changed:
-                first = source_path(changed[0]).relative_to(_PACKAGE.parent)
-                more = f" and {len(changed) - 1} more" if len(changed) > 1 else ""
-                what = f"sources changed since the build: {first}{more}"
+        changed = [m for m in COMPILED if built.get(m) != _safe_digest(source_path(m, root))]
         if changed:
-            reason = what
-            warnings.warn(
-                f"bench: the compiled modules do not match their sources ({what}); running "
-                "them as plain Python, about half as fast. Reinstall (pip install -e .) to "
-                "compile them again.",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-    if reason:
-        if not any(isinstance(f, _SourceFinder) for f in sys.meta_path):
-            modules = {m for m in (*COMPILED, *found) if source_path(m).is_file()}
-            sys.meta_path.insert(0, _SourceFinder(modules))
-        _status = f"pure Python ({reason})"
-    else:
-        _status = "compiled (mypyc)"
+            first = source_path(changed[0], root).relative_to(root)
+            more = f" and {len(changed) - 1} more" if len(changed) > 1 else ""
+            what = f"sources changed since the build: {first}{more}"
+    if not what:
+        return Decision(True, "compiled (mypyc)")
+    warning = (
+        f"bench: the compiled modules do not match their sources ({what}); running them as "
+        "plain Python, about half as fast. Reinstall (pip install -e .) to compile them again."
+    )
+    return Decision(False, f"pure Python ({what})", warning, sources)
 
 
-def _safe_digest(module: str) -> str | None:
+def guard() -> None:
+    """Decide, once, whether the compiled modules may run; if not, load their sources."""
+    global _status
+    d = decide()
+    if d.warning:
+        warnings.warn(d.warning, RuntimeWarning, stacklevel=2)
+    if d.sources and not any(isinstance(f, _SourceFinder) for f in sys.meta_path):
+        sys.meta_path.insert(0, _SourceFinder(set(d.sources)))
+    _status = d.status
+
+
+def _safe_digest(path: Path) -> str | None:
     try:
-        return digest(source_path(module))
+        return digest(path)
     except OSError:
         return None
 
