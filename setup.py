@@ -46,7 +46,14 @@ class BuildCompiled(build_ext):
         return out
 
 
+#: the setup.py commands that build code; the others (egg_info, dist_info, sdist: what pip runs
+#: to read the metadata) need no compilation, and mypyc's type check is most of a build's time
+BUILDS = {"build", "build_ext", "bdist_wheel", "editable_wheel", "install", "develop", "bdist_egg"}
+
+
 def compiled_extensions() -> list:
+    if not BUILDS.intersection(sys.argv[1:]):
+        return []
     if os.environ.get(compiled["PURE_ENV"], "") not in ("", "0"):
         print("bench: BENCH_PURE is set: the hot path stays plain Python", file=sys.stderr)
         return []
