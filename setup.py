@@ -28,6 +28,10 @@ class BuildCompiled(build_ext):
     """build_ext that writes the digests of the sources it compiled beside the package."""
 
     def run(self) -> None:
+        if self.build_lib:  # an earlier build's compiled modules that are no longer in the set
+            for module, path in compiled["extension_modules"](Path(self.build_lib)).items():
+                if module not in compiled["COMPILED"]:
+                    path.unlink()
         super().run()
         if not SOURCE_DIGESTS:
             return  # nothing compiled
