@@ -30,7 +30,9 @@ def assets_dir() -> Path:
     here = Path(__file__).resolve().parents[2] / "assets"
     if (here / DEFAULT_DEVICE).is_file():
         return here
-    return Path(str(resources.files("bench._assets")))
+    # bench._assets has no __init__.py: files() gives a MultiplexedPath, whose str() is not a
+    # path; a file joined to it is a plain one
+    return Path(str(resources.files("bench._assets").joinpath(DEFAULT_DEVICE))).parent
 
 
 def patient_files() -> dict[str, Path]:
