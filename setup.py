@@ -17,6 +17,7 @@ from pathlib import Path
 
 from setuptools import find_packages, setup
 from setuptools.command.build_ext import build_ext
+from setuptools.errors import CCompilerError, CompileError, ExecError, LinkError, PlatformError
 
 HERE = Path(__file__).resolve().parent
 compiled = runpy.run_path(str(HERE / "bench" / "_compiled.py"))
@@ -32,7 +33,15 @@ class BuildCompiled(build_ext):
             for module, path in compiled["extension_modules"](Path(self.build_lib)).items():
                 if module not in compiled["COMPILED"]:
                     path.unlink()
-        super().run()
+        try:
+            super().run()
+        except (CCompilerError, CompileError, LinkError, ExecError, PlatformError) as exc:
+            # the C build failed: the sources are installed all the same, and without a digest
+            # file the guard refuses whatever compiled modules may be lying about
+            SOURCE_DIGESTS.clear()
+            print(f"bench: compiling the hot path failed ({exc}): it stays plain Python",
+                  file=sys.stderr)  # fmt: skip
+            return
         if not SOURCE_DIGESTS:
             return  # nothing compiled
         text = json.dumps(SOURCE_DIGESTS, indent=1, sort_keys=True) + "\n"
@@ -82,7 +91,13 @@ def compiled_extensions() -> list:
     # the build environment may lack the type stubs of the test extra: an ignore comment that is
     # needed with them must not stop the build without them
     flags = ["--no-warn-unused-ignores"]
-    return mypycify([*flags, *paths], opt_level="3", group_name="bench_hotpath")
+    try:
+        return mypycify([*flags, *paths], opt_level="3", group_name="bench_hotpath")
+    except (SystemExit, Exception) as exc:  # mypyc exits on a type error (a newer mypy, say)
+        SOURCE_DIGESTS.clear()
+        print(f"bench: mypyc could not compile the hot path ({exc!r}): it stays plain Python",
+              file=sys.stderr)  # fmt: skip
+        return []
 
 
 setup(
