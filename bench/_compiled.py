@@ -25,7 +25,7 @@ import json
 import os
 import sys
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -61,6 +61,8 @@ COMPILED: tuple[str, ...] = (
     "bench.plant.pybullet_plant",
 )
 DIGEST_FILE = "_compiled.json"
+#: the mypyc group: the compiled modules share the C library ``<GROUP>__mypyc``
+GROUP = "bench_hotpath"
 PURE_ENV = "BENCH_PURE"
 _PACKAGE = Path(__file__).resolve().parent
 _status = "pure Python (not compiled)"
@@ -121,8 +123,20 @@ class Decision:
     sources: frozenset[str] = frozenset()  # modules to load from their .py files
 
 
-def decide(root: Path = _PACKAGE.parent, env: Mapping[str, str] = os.environ) -> Decision:
-    """Whether the compiled modules under ``root``/bench may run (see the module docstring)."""
+def _importable(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def decide(
+    root: Path = _PACKAGE.parent,
+    env: Mapping[str, str] = os.environ,
+    importable: Callable[[str], bool] = _importable,
+) -> Decision:
+    """Whether the compiled modules under ``root``/bench may run (see the module docstring);
+    ``importable`` says whether a top-level module can be imported (the group's library)."""
     found = extension_modules(root)
     if not found:
         return Decision(False, "pure Python (not compiled)")
@@ -134,6 +148,8 @@ def decide(root: Path = _PACKAGE.parent, env: Mapping[str, str] = os.environ) ->
     what = ""
     if stray:
         what = f"{found[stray[0]].name} is not part of this build"
+    elif not importable(f"{GROUP}__mypyc"):
+        what = f"their shared library {GROUP}__mypyc cannot be imported"
     elif built is None:
         what = f"no {DIGEST_FILE} from the build"
     else:

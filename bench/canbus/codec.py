@@ -184,7 +184,7 @@ class Codec:
         return parts[0], parts[1], parts[2]
 
     # -- encode ---------------------------------------------------------------------------
-    def encode(self, name: str, values: Mapping[str, float], counter: int | None = None) -> bytes:
+    def encode(self, name: str, values: Mapping[str, Any], counter: int | None = None) -> bytes:
         """Payload of ``name``: values checked against the DBC, counter set, CRC computed.
 
         Signals not given are sent as 0 clipped into their range; a counter or CRC value in
@@ -236,7 +236,7 @@ class Codec:
         return bytes(payload)
 
     def encode_cantools(
-        self, name: str, values: Mapping[str, float], counter: int | None = None
+        self, name: str, values: Mapping[str, Any], counter: int | None = None
     ) -> bytes:
         """:meth:`encode` through cantools (the slow path, and the reference for the fast one)."""
         spec = self.spec(name)
@@ -278,7 +278,7 @@ class Codec:
     def frame(
         self,
         name: str,
-        values: Mapping[str, float],
+        values: Mapping[str, Any],
         counter: int | None = None,
         timestamp: float = 0.0,
     ) -> can.Message:
@@ -286,7 +286,7 @@ class Codec:
         spec = self._by_name.get(name) or self.spec(name)
         return new_message(spec.frame_id, self.encode(name, values, counter), timestamp)
 
-    def clip(self, name: str, values: Mapping[str, float]) -> dict[str, float]:
+    def clip(self, name: str, values: Mapping[str, Any]) -> dict[str, float]:
         """``values`` saturated into the DBC ranges (for a node reporting a measurement)."""
         spec = self._by_name.get(name) or self.spec(name)
         table = spec.clip_table

@@ -14,6 +14,7 @@ from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import TracebackType
+from typing import Any
 
 import can
 
@@ -111,7 +112,7 @@ class CanPort:
         self._closed = False
 
     # -- send -----------------------------------------------------------------------------
-    def send(self, name: str, values: Mapping[str, float]) -> can.Message:
+    def send(self, name: str, values: Mapping[str, Any]) -> can.Message:
         """Encode ``name`` (next counter, CRC) and send it; encoding errors raise."""
         spec = self.codec.spec(name)
         counter = self.e2e.next_tx(name) if spec.counter is not None else None

@@ -202,7 +202,7 @@ class ReferenceController:
         self.errors: list[str] = []
         self._cycle_ns = to_ns(self.cfg.period_s)
         self._lost_logged: set[str] = set()
-        self._over_cap = False  # the last cycle saw a handle force above the cap
+        self._over_cap = False  # the last cycle saw a handle force above the cap, moving
         drives = self.device.machine.drives
         self._speed_limits = np.array([
             getattr(drives, axis.split(".")[1]).max_speed_rpm / 60.0
@@ -576,8 +576,8 @@ class ReferenceController:
                 sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
         peak = max(math.hypot(*f) for f in self.force.values())
         self.peak_force = max(self.peak_force, peak)
-        over = peak > self.cfg.force_cap_N
-        if over and sm.moving:
+        over = peak > self.cfg.force_cap_N and sm.moving
+        if over:
             if not self._over_cap:  # once per excursion, not every cycle of the stop
                 log.warning("controller: handle force %.1f N over the cap at %.3f s", peak, now)
             sm.fail(FaultCode.FORCE_CAP)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from bench.nodes.codes import FaultCode, NodeState
+from bench.plant.readings import DriveStatus
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -26,6 +27,19 @@ REJECT_FAULTS = {
     "range": FaultCode.RANGE_ERRORS,
     "dlc": FaultCode.RANGE_ERRORS,
 }
+
+
+_FAULT_BIT = int(DriveStatus.FAULT)
+#: what Node.plant_fault answers for a FAULT status without a fault code
+UNKNOWN_PLANT_FAULT = 255
+
+
+def fault_of_plant(code: int) -> FaultCode:
+    """The node's fault code for a plant's drive fault ``code`` (INTERNAL for one it lacks)."""
+    try:
+        return FaultCode(code) if code else FaultCode.INTERNAL
+    except ValueError:
+        return FaultCode.INTERNAL
 
 
 @dataclass(frozen=True)
@@ -119,6 +133,19 @@ class Node:
                 f"{p}.protocol_minor": min(self.protocol[1], 15),
             }
         return {}
+
+    def plant_fault(self, axis: str) -> int:
+        """The plant's fault code for ``axis``, 0 for none: ``plant.fault`` where the plant has
+        it (the cheap check of every step), else from a whole reading (an older Plant)."""
+        plant = self.plant
+        try:
+            fault = plant.fault
+        except AttributeError:
+            r = plant.read(axis)
+            if not int(r.status) & _FAULT_BIT:
+                return 0
+            return int(r.fault_code) or UNKNOWN_PLANT_FAULT
+        return int(fault(axis))
 
     def set_protocol_ok(self, ok: bool) -> None:
         self.protocol_ok = ok

@@ -24,7 +24,7 @@ from __future__ import annotations
 import logging
 from typing import TYPE_CHECKING, Final
 
-from bench.nodes.base import CommandWatch, Node, NodeConfig
+from bench.nodes.base import CommandWatch, Node, NodeConfig, fault_of_plant
 from bench.nodes.codes import DriveCommand, DriveState, FaultCode, NodeState
 
 if TYPE_CHECKING:
@@ -128,7 +128,7 @@ class DriveNode(Node):
             and self.node_state is _OPERATIONAL
             and not self.sto
             and self.protocol_ok
-            and not self.plant.fault(self.axis)
+            and not self.plant_fault(self.axis)
             and not self.watch.timed_out(t_s)
         ):  # the steady state, in which the full path below changes nothing: drive the plant
             self._reset_prev = False
@@ -151,9 +151,9 @@ class DriveNode(Node):
                     self.watch.last_ok_s = None
                     self._go(S.SWITCH_ON_DISABLED, t_s)
         else:
-            plant_fault = self.plant.fault(self.axis)
-            if plant_fault:  # DriveFault.NONE is 0
-                self.fault(_plant_fault(int(plant_fault)), t_s)
+            plant_fault = self.plant_fault(self.axis)
+            if plant_fault:
+                self.fault(fault_of_plant(plant_fault), t_s)
             elif self.sto and self.state in _POWERED:
                 self.fault(FaultCode.ESTOP, t_s)
             elif self.state in _ENABLED and self.watch.timed_out(t_s):
@@ -241,10 +241,3 @@ class DriveNode(Node):
             k_torque: r.effort,
             k_fault: int(self.fault_code),
         }
-
-
-def _plant_fault(code: int) -> FaultCode:
-    try:
-        return FaultCode(code) if code else FaultCode.INTERNAL
-    except ValueError:
-        return FaultCode.INTERNAL

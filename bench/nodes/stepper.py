@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 from typing import TYPE_CHECKING
 
-from bench.nodes.base import CommandWatch, Node, NodeConfig
+from bench.nodes.base import CommandWatch, Node, NodeConfig, fault_of_plant
 from bench.nodes.codes import FaultCode, StepperCommand, StepperState
 from bench.plant.api import DriveStatus
 
@@ -75,7 +75,7 @@ class StepperNode(Node):
         super().update(t_s, dt_s)
         reset = self.command == StepperCommand.FAULT_RESET
         edge, self._reset_prev = reset and not self._reset_prev, reset
-        plant_fault = self.plant.fault(self.axis)
+        plant_fault = self.plant_fault(self.axis)
         if self.state == StepperState.FAULT:
             if edge:
                 self.plant.reset_fault(self.axis)
@@ -83,8 +83,8 @@ class StepperNode(Node):
                 self.watch.in_row = 0
                 self.watch.last_ok_s = None
                 self.state = StepperState.DISABLED
-        elif plant_fault:  # DriveFault.NONE is 0
-            self._fault(FaultCode(int(plant_fault)))
+        elif plant_fault:
+            self._fault(fault_of_plant(plant_fault))
         elif self.state != StepperState.DISABLED and self.watch.timed_out(t_s):
             self._fault(FaultCode.COMM_TIMEOUT)
         elif self.command == StepperCommand.DISABLE:

@@ -544,7 +544,8 @@ class PybulletPlant:
             raise AssertionError(axis)  # pragma: no cover
         return at
 
-    def command(self, axis: str, position: float, velocity: float = 0.0) -> None:
+    def command(self, axis: str, position: Any, velocity: Any = 0.0) -> None:
+        # Any, not float: a caller's bad value must reach the checks below, not a type check
         i = self._at(axis)[0]
         try:
             pos, vel = float(position), float(velocity)
@@ -686,7 +687,7 @@ class PybulletPlant:
             raise PlantError("the plant is closed")
 
     # --- simulation-only access -------------------------------------------------------------
-    def set_disturbance(self, joint_or_axis: str, effort: float) -> None:
+    def set_disturbance(self, joint_or_axis: str, effort: Any) -> None:
         """Simulation only: a constant external effort (N or N m) on a joint, e.g. a load on the
         tail stage; 0 removes it. Non-finite values are ignored, huge ones bounded."""
         joint = AXIS_JOINTS.get(joint_or_axis, joint_or_axis)
@@ -701,7 +702,7 @@ class PybulletPlant:
         self._base = self._c0 + self._disturb
         self._base_list = [float(x) for x in self._base]
 
-    def set_patient_effort(self, side: str, fx_N: float, fz_N: float) -> None:
+    def set_patient_effort(self, side: str, fx_N: Any, fz_N: Any) -> None:
         """Simulation only: the patient pulls the grip with (fx, fz) N in the machine frame (the
         handle's force sensor reads it); (0, 0) stops. Non-finite values are ignored, huge ones
         bounded like :meth:`set_disturbance`."""

@@ -301,3 +301,45 @@ def test_status_and_heartbeat_go_out_at_their_cycle_times(bench: Bench) -> None:
     times = [f.time_s for f in bench.frames if f.name == "LeftHandleX_Status"]
     gaps = {round(b - a, 6) for a, b in zip(times[1:], times[2:], strict=False)}
     assert gaps == {0.005}
+
+
+def test_the_drive_commands_its_plant_once_per_setpoint_not_every_step(bench: Bench) -> None:
+    """Interpolated position mode: each setpoint is handed over once and extrapolated with its
+    feed-forward until the next (re-commanding every step would restart that every step)."""
+    _enable(bench, 1.25)
+    before = bench.plant.commands
+    bench.run(0.1)  # LeftHandleX_Setpoint every 5 ms, the node steps every 1 ms
+    assert bench.plant.commands - before == 20
+    bench.drive(C.QUICK_STOP, 1.25)
+    bench.run(0.01)
+    assert _drive(bench).state == S.QUICK_STOP_ACTIVE
+    before = bench.plant.commands
+    bench.run(0.05)
+    assert bench.plant.commands == before  # the hold was commanded once, on entering
+    bench.drive(C.ENABLE_OPERATION, 1.3)
+    bench.run(0.05)
+    assert _drive(bench).state == S.OPERATION_ENABLED
+    assert bench.plant.commands - before in (10, 11)  # commanding resumes with the setpoints
+    assert bench.plant.read(AXIS).position == pytest.approx(1.3, abs=0.05)
+
+
+def test_a_plant_without_fault_is_checked_through_its_readings(bench: Bench) -> None:
+    """An older Plant with no ``fault()``: the drive sees a plant fault in the reading."""
+
+    class OlderPlant:
+        def __init__(self, plant: object) -> None:
+            self._plant = plant
+
+        def __getattr__(self, name: str) -> object:
+            if name == "fault":
+                raise AttributeError(name)
+            return getattr(self._plant, name)
+
+    _enable(bench, 1.25)
+    fake = bench.plant
+    _drive(bench).plant = OlderPlant(fake)  # type: ignore[assignment]
+    bench.run(0.02)
+    assert _drive(bench).state == S.OPERATION_ENABLED
+    fake.inject_fault(AXIS, DriveFault.OVERLOAD)
+    bench.run(0.01)
+    assert _drive(bench).state == S.FAULT and _drive(bench).fault_code == FaultCode.OVERLOAD

@@ -46,6 +46,15 @@ def test_setpoint_beyond_travel_is_clamped_and_flagged(plant: PybulletPlant) -> 
     assert abs(plant.read("left.handle_phi").velocity) < 10.0
 
 
+@pytest.mark.parametrize("bad", [None, "left", [1.0], object()])
+def test_a_command_that_is_no_number_faults_the_drive(plant: PybulletPlant, bad: object) -> None:
+    """Compiled or not, a value that is no number reaches the plant's own check."""
+    plant.command("left.handle_x", bad)  # type: ignore[arg-type]
+    assert plant.read("left.handle_x").fault_code == DriveFault.INVALID_COMMAND
+    plant.step(10)
+    assert _finite_state(plant)
+
+
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_non_finite_command_faults_the_drive(plant: PybulletPlant, bad: float) -> None:
     before = plant.read("right.handle_z").position
