@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 from typing import TYPE_CHECKING
 
-from bench.nodes.base import CommandWatch, Node, NodeConfig
+from bench.nodes.base import CommandWatch, Node, NodeConfig, fault_of_plant
 from bench.nodes.codes import FaultCode, SetupCommand, SetupState
 from bench.plant.api import SETUP_AXES, DriveStatus
 
@@ -17,8 +17,7 @@ log = logging.getLogger(__name__)
 
 IN_POSITION_TOL = 5e-4  # m
 FIELDS = tuple(a.split(".", 1)[1] for a in SETUP_AXES)  # bed_lift, support_height, ...
-_FAULT = int(DriveStatus.FAULT)  # plain ints: IntFlag operators build a flag object per call
-_DISABLED = int(DriveStatus.DISABLED)
+_DISABLED = int(DriveStatus.DISABLED)  # a plain int: IntFlag operators build a flag object per call
 
 
 class SetupNode(Node):
@@ -86,12 +85,13 @@ class SetupNode(Node):
                 self.watch.last_ok_s = None
                 self.state = SetupState.IDLE
             return
+        for axis in SETUP_AXES:
+            plant_fault = self.plant_fault(axis)
+            if plant_fault:
+                self._fault(fault_of_plant(plant_fault))
+                return
         plant = self.plant
         readings = [plant.read(axis) for axis in SETUP_AXES]
-        for r in readings:
-            if int(r.status) & _FAULT:
-                self._fault(FaultCode(int(r.fault_code)) if r.fault_code else FaultCode.INTERNAL)
-                return
         if self.state == SetupState.MOVING and self.watch.timed_out(t_s):
             self._fault(FaultCode.COMM_TIMEOUT)
             return
