@@ -42,6 +42,8 @@ FIRMWARES: dict[str, tuple[str, str]] = {
     "reference": ("bench.controller.reference", "ReferenceController"),
 }
 CLOCKS = ("virtual", "realtime")
+#: on the realtime clock, how much faster than real time the bench may run to catch up a lag
+CATCH_UP = 2.0
 _channels = itertools.count()
 
 
@@ -133,6 +135,7 @@ class BenchRig:
         self._node_ns = to_ns(node_step_s)
         self._wall0: float | None = None
         self._sim0 = 0.0
+        self._last_wall = 0.0  # when the last realtime step ended (wall clock)
         self.observers: list[Callable[[BenchRig], None]] = []
 
     # ---------------------------------------------------------------------------- stepping
@@ -144,15 +147,22 @@ class BenchRig:
         """One node step; the firmware's cycle when its period comes round."""
         if self._wall0 is None:
             self._wall0, self._sim0 = time.monotonic(), self.clock.now_s
+            self._last_wall = self._wall0
         self.host.step(self.node_step_s)
         if self.controller is not None and self.clock.now_ns % self._control_ns == 0:
             self.controller.step()
         for obs in self.observers:
             obs(self)
         if self.clock_kind == "realtime":
-            lag = self._wall0 + (self.clock.now_s - self._sim0) - time.monotonic()
-            if lag > 0:
-                time.sleep(lag)
+            # due on the wall clock; after a stall, catch up no faster than CATCH_UP x real time
+            # (a burst would squeeze the wall-clock spacing of an external firmware's frames
+            # into bench time: 5 ms between setpoints would look like 50 ms at 10x)
+            due = self._wall0 + (self.clock.now_s - self._sim0)
+            earliest = self._last_wall + self.node_step_s / CATCH_UP
+            wait = max(due, earliest) - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            self._last_wall = time.monotonic()
 
     def run_for(self, seconds: float) -> None:
         end = self.clock.now_ns + to_ns(seconds)
