@@ -39,6 +39,10 @@ class CheckResult:
     passed: bool
     message: str = ""
     line: int | None = None
+    #: the requirement ids (``assets/requirements.yaml``) this check verifies
+    requirements: tuple[str, ...] = ()
+    #: bench time the verdict is about (the worst sample, the first violation), None: the run
+    t_s: float | None = None
 
     def summary(self) -> str:
         """``3.41 deg (limit 3 deg)``, with the message after it when there is one."""
@@ -63,6 +67,8 @@ class CheckResult:
             "passed": self.passed,
             "message": self.message,
             "line": self.line,
+            "requirements": list(self.requirements),
+            "t_s": _num(self.t_s),
         }
 
     @classmethod
@@ -75,6 +81,8 @@ class CheckResult:
             passed=bool(d["passed"]),
             message=str(d.get("message", "")),
             line=d.get("line"),
+            requirements=tuple(str(r) for r in d.get("requirements") or ()),
+            t_s=d.get("t_s"),
         )
 
 
