@@ -77,6 +77,8 @@ def test_report_json_content(tmp_path: Path) -> None:
         "passed": True,
         "message": "",
         "line": 25,
+        "requirements": [],
+        "t_s": None,
     }
     for key, value in {
         "sim_time_s": 52.0,
