@@ -80,6 +80,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from bench.scenario import validate_paths
     from bench.scenario.runner import ScenarioRun
 
+    _check_firmware_spec(args.firmware)
     v = validate_paths(args.paths, _overrides(args.param))
     for err in v.errors:
         print(err, file=sys.stderr)
@@ -185,26 +186,55 @@ PASSTHROUGH = {
 
 
 def _cmd_firmware(args: argparse.Namespace) -> int:
-    """The reference controller standalone on a bus, on the wall clock, until Ctrl-C."""
-    from bench.canbus import BenchClock, CanPort, open_bus
+    """A lockstep firmware standalone on a bus, on the wall clock, until Ctrl-C."""
+    from bench.canbus import BenchClock, open_bus
     from bench.canbus.binding import load_binding
     from bench.device import load_device
-    from bench.rig import make_firmware
+    from bench.firmware import FirmwareContext, FirmwareDied, is_lockstep, make_firmware
+    from bench.firmware.api import run_on_wall_clock
 
+    _check_firmware_spec(args.firmware)
+    if not is_lockstep(args.firmware):
+        raise InputError(f"--firmware {args.firmware}: runs on its own; nothing to start here")
+    if args.duration is not None and not (args.duration >= 0 and args.duration < float("inf")):
+        raise InputError(f"--duration {args.duration}: expected a number of seconds >= 0")
     device = load_device(args.device, args.patient)
-    codec = load_binding(args.binding).codec
-    port = CanPort(open_bus(args.bus), codec, BenchClock(), name="firmware")
-    ctrl = make_firmware(args.firmware, port, device)
-    if args.status_timeout_ms is not None:
+    binding = load_binding(args.binding)
+    clock = BenchClock()
+    fw = make_firmware(args.firmware, FirmwareContext(args.bus, clock, binding, device, open_bus))
+    ctrl = getattr(fw, "controller", None)
+    if args.status_timeout_ms is not None and ctrl is not None:
         ctrl.cfg.status_timeout_s = args.status_timeout_ms / 1000.0
-    print(f"firmware {args.firmware} on {args.bus} (period {ctrl.cfg.period_s * 1000:g} ms)")
+    print(f"firmware {args.firmware} on {args.bus} (period {fw.period_s * 1000:g} ms)", flush=True)
+    rc = EXIT_OK
     try:
-        ctrl.run_realtime(args.duration)
+        run_on_wall_clock(fw, clock, args.duration)
     except KeyboardInterrupt:
         print("firmware: interrupted")
+    except FirmwareDied as exc:
+        print(f"firmware: died: {exc.reason}", file=sys.stderr)
+        rc = EXIT_FAILED
     finally:
-        port.close()
-    print(f"firmware: stopped in {ctrl.state.name} (fault {ctrl.sm.fault.name})")
+        fw.close()
+    if ctrl is not None:
+        print(f"firmware: stopped in {ctrl.state.name} (fault {ctrl.sm.fault.name})")
+    return rc
+
+
+def _check_firmware_spec(spec: str | None) -> None:
+    from bench.firmware import spec_problem
+
+    if spec is not None:
+        problem = spec_problem(spec)
+        if problem:
+            raise InputError(f"--firmware: {problem}")
+
+
+def _cmd_include_dir(args: argparse.Namespace) -> int:
+    """Where ``bench_fw.h`` is: ``cc -I"$(bench include-dir)" ...``."""
+    from bench.firmware.sil import include_dir
+
+    print(include_dir())
     return EXIT_OK
 
 
@@ -224,7 +254,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run scenarios and write a report (exit 0 passed, 1 failed)")
     p.add_argument("paths", nargs="+", help="scenario files or directories")
     p.add_argument("--bus", default=None, help="bus spec (default: the scenario's, 'virtual')")
-    p.add_argument("--firmware", default=None, help="reference (default), external, or faulty:KIND")
+    p.add_argument(
+        "--firmware",
+        default=None,
+        metavar="SPEC",
+        help="reference (default), external, faulty:KIND, python:module:factory or sil:PATH",
+    )
     p.add_argument("--clock", choices=("virtual", "realtime"), default=None)
     p.add_argument("--seed", type=int, default=None, help="override the scenarios' seeds")
     p.add_argument("--report", default="reports", help="report directory (default: reports)")
@@ -233,9 +268,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE")
     p.set_defaults(func=_cmd_run)
 
-    p = sub.add_parser("firmware", help="run the reference controller on a bus (wall clock)")
+    p = sub.add_parser("firmware", help="run a firmware standalone on a bus (wall clock)")
     p.add_argument("--bus", default="virtual", help="bus spec (virtual[:ch], socketcan:vcan0, ...)")
-    p.add_argument("--firmware", default="reference", help="reference, or faulty:KIND")
+    p.add_argument(
+        "--firmware",
+        default="reference",
+        metavar="SPEC",
+        help="reference (default), faulty:KIND, python:module:factory or sil:PATH",
+    )
     p.add_argument("--device", default=None, help="device YAML (default: the reference machine)")
     p.add_argument("--patient", default=None, help="patient file or shipped patient name")
     p.add_argument("--binding", default=None, help="protocol binding YAML (default: shipped)")
@@ -265,6 +305,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("paths", nargs="*", help="scenario files or directories (default scenarios/)")
     p.add_argument("-p", "--param", action="append", metavar="NAME=VALUE", help="override")
     p.set_defaults(func=_cmd_list)
+
+    p = sub.add_parser("include-dir", help="print the directory of bench_fw.h (C firmware API)")
+    p.set_defaults(func=_cmd_include_dir)
 
     p = sub.add_parser("show", help="summary table of a report directory")
     p.add_argument("dir", help="a report directory (with report.json)")

@@ -7,13 +7,13 @@ connection to the same bus. With ``firmware="external"`` nothing of the bench pl
 controller: the firmware under test sits on the bus (vcan, the remote bus, a real adapter) and
 the clock must be ``realtime``.
 
-Firmware implementations are picked by name from :data:`FIRMWARES` (``reference`` and the
-deliberately faulty variants of :mod:`bench.controller.faulty` that prove the oracles can fail).
+The firmware is picked by a spec string from :mod:`bench.firmware` (``reference``,
+``faulty:KIND``, ``python:module:factory``, ``sil:PATH``, ``external``); the rig steps a lockstep
+firmware every control period and leaves an external one alone.
 """
 
 from __future__ import annotations
 
-import importlib
 import itertools
 import logging
 import os
@@ -23,12 +23,13 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from bench.canbus import BenchClock, BusLoadMeter, CanPort, FaultInjector, Recorder, open_bus
+from bench.canbus import BenchClock, BusLoadMeter, FaultInjector, Recorder, open_bus
 from bench.canbus.binding import Binding, load_binding
 from bench.canbus.clock import to_ns
 from bench.device import load_device
 from bench.device.model import Device
 from bench.errors import BenchError, BenchTimeout
+from bench.firmware import Firmware, FirmwareContext, make_firmware
 from bench.nodes.base import NodeConfig
 from bench.nodes.hmi import HmiNode
 from bench.nodes.host import NodeHost, default_nodes
@@ -37,10 +38,6 @@ from bench.plant.api import Plant
 
 log = logging.getLogger(__name__)
 
-#: firmware name -> (module, factory); the factory takes (port, device) and returns a controller
-FIRMWARES: dict[str, tuple[str, str]] = {
-    "reference": ("bench.controller.reference", "ReferenceController"),
-}
 CLOCKS = ("virtual", "realtime")
 #: on the realtime clock, how much faster than real time the bench may run to catch up a lag
 CATCH_UP = 2.0
@@ -51,24 +48,6 @@ def unique_virtual_channel(prefix: str = "bench") -> str:
     """A virtual bus spec no other run in this process (or xdist worker) shares."""
     worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
     return f"virtual:{prefix}-{worker}-{os.getpid()}-{next(_channels)}"
-
-
-def firmware_names() -> list[str]:
-    from bench.controller import faulty
-
-    return ["reference", "external", *sorted(f"faulty:{n}" for n in faulty.FAULTS)]
-
-
-def make_firmware(name: str, port: CanPort, device: Device) -> Any:
-    """A controller for firmware ``name`` ("reference" or "faulty:KIND")."""
-    if name.startswith("faulty:"):
-        from bench.controller import faulty
-
-        return faulty.make(name.split(":", 1)[1], port, device)
-    if name not in FIRMWARES:
-        raise BenchError(f"unknown firmware '{name}' (firmwares: {', '.join(firmware_names())})")
-    module, attr = FIRMWARES[name]
-    return getattr(importlib.import_module(module), attr)(port, device)
 
 
 class BenchRig:
@@ -91,8 +70,10 @@ class BenchRig:
     ) -> None:
         if clock not in CLOCKS:
             raise BenchError(f"unknown clock '{clock}' (clocks: {', '.join(CLOCKS)})")
-        if firmware == "external" and clock != "realtime":
-            raise BenchError("an external firmware runs on the wall clock: use --clock realtime")
+        from bench.firmware import is_lockstep
+
+        if not is_lockstep(firmware) and clock != "realtime":
+            raise BenchError(f"firmware '{firmware}' runs on the wall clock: use --clock realtime")
         self.device = device or load_device()
         self.bus_spec = bus or unique_virtual_channel()
         self.firmware_name = firmware
@@ -122,13 +103,11 @@ class BenchRig:
                 meter=self.meter,
             )
             self._opened.append(self.host)
-            self.controller: Any = None
-            if firmware != "external":
-                port = CanPort(open_bus(self.bus_spec), self.binding.codec, self.clock,
-                               name="firmware")  # fmt: skip
-                self._opened.append(port)
-                self.controller = make_firmware(firmware, port, self.device)
-                self._control_ns = to_ns(self.controller.cfg.period_s)
+            ctx = FirmwareContext(self.bus_spec, self.clock, self.binding, self.device, open_bus)
+            self.firmware: Firmware = make_firmware(firmware, ctx)
+            self._opened.append(self.firmware)
+            self._lockstep = self.firmware.lockstep
+            self._control_ns = max(1, to_ns(self.firmware.period_s))
         except BaseException:
             self.close()
             raise
@@ -137,6 +116,11 @@ class BenchRig:
         self._sim0 = 0.0
         self._last_wall = 0.0  # when the last realtime step ended (wall clock)
         self.observers: list[Callable[[BenchRig], None]] = []
+
+    @property
+    def controller(self) -> Any:
+        """The in-process reference controller object (None for any other firmware)."""
+        return getattr(getattr(self, "firmware", None), "controller", None)
 
     # ---------------------------------------------------------------------------- stepping
     @property
@@ -149,8 +133,8 @@ class BenchRig:
             self._wall0, self._sim0 = time.monotonic(), self.clock.now_s
             self._last_wall = self._wall0
         self.host.step(self.node_step_s)
-        if self.controller is not None and self.clock.now_ns % self._control_ns == 0:
-            self.controller.step()
+        if self._lockstep and self.clock.now_ns % self._control_ns == 0:
+            self.firmware.step()
         for obs in self.observers:
             obs(self)
         if self.clock_kind == "realtime":

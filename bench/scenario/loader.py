@@ -29,6 +29,7 @@ from bench.controller.states import Command, FaultCode, Mode, Reject, State
 from bench.device import assets_dir, load_device, patient_files
 from bench.device.model import Device, Range
 from bench.errors import DeviceError, ScenarioError
+from bench.firmware import spec_problem as firmware_spec_problem
 from bench.plant.api import ALL_AXES
 from bench.scenario.errors import (
     ScenarioSchemaError,
@@ -255,6 +256,10 @@ class _Builder:
         problem = bus_spec_problem(bus)
         if problem:
             raise self.err(problem, "bus")
+        firmware = str(d.get("firmware", "reference"))
+        problem = firmware_spec_problem(firmware)
+        if problem:
+            raise self.err(problem, "firmware")
         timeout_s = float(d.get("timeout_s", DEFAULT_TIMEOUT_S))
         steps = tuple(self._step(i, item, device) for i, item in enumerate(d["steps"]))
         checks = self._checks(d.get("checks") or [], device)
@@ -269,7 +274,7 @@ class _Builder:
             device_path=device_path,
             patient=patient,
             device=device,
-            firmware=str(d.get("firmware", "reference")),
+            firmware=firmware,
             clock=str(d.get("clock", "virtual")),
             bus=bus,
             seed=int(d.get("seed", 0)),

@@ -18,7 +18,6 @@ from bench.device.model import Device, Range
 
 SIDES = ("left", "right", "both")
 ESTOP_ACTIONS = ("press", "release")
-FIRMWARES = ("reference", "external")
 CLOCKS = ("virtual", "realtime")
 DEFAULT_TIMEOUT_S = 120.0
 DEFAULT_BUS = "virtual"

@@ -42,10 +42,20 @@ SCHEMA_MARK = re.compile(r"^\s*#.*\$schema=\S*scenario\.schema\.json", re.MULTIL
 HEAD_CHARS = 2000
 RESULT_PROPERTY = "bench_result"
 RUNNER_MODULE = "bench.scenario.runner"
-FIRMWARES = ("reference", "external")
 CLOCKS = ("virtual", "realtime")
 
 # -- options --------------------------------------------------------------------------------
+
+
+def _firmware_option(value: str) -> str:
+    import argparse
+
+    from bench.firmware import spec_problem
+
+    problem = spec_problem(value)
+    if problem:
+        raise argparse.ArgumentTypeError(problem)
+    return value
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -65,7 +75,12 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         "default: the scenario's, a plain 'virtual' made unique per item",
     )
     group.addoption(
-        "--bench-firmware", default=None, choices=FIRMWARES, help="controller under test"
+        "--bench-firmware",
+        default=None,
+        metavar="SPEC",
+        type=_firmware_option,
+        help="firmware under test: reference, external, faulty:KIND, python:module:factory, "
+        "sil:PATH (default: the scenario's)",
     )
     group.addoption("--bench-clock", default=None, choices=CLOCKS, help="bench clock")
     group.addoption("--bench-seed", default=None, type=int, metavar="N", help="random seed")

@@ -30,6 +30,7 @@ from bench.controller.reference import ControllerConfig
 from bench.controller.states import Command, Mode, Reject, State
 from bench.device.model import JointRanges, Range
 from bench.errors import BenchError, BenchTimeout
+from bench.firmware import FirmwareDied
 from bench.kinematics import fk
 from bench.plant.api import SIDES
 from bench.report.results import CheckResult, Ending, ScenarioResult, SideSeries, Timeseries
@@ -141,6 +142,21 @@ class ScenarioRun:
             self._steps(rig)
         except StepFailed as exc:
             log.info("%s: %s", self.s.full_id, exc)
+        except FirmwareDied as exc:  # a crash, a hang, an exit: a failure that names its cause
+            ended, error = Ending.ERROR, f"firmware died: {exc.reason}"
+            at = rig.now_s if rig is not None else None
+            self.checks.append(
+                CheckResult(
+                    "firmware",
+                    None,
+                    None,
+                    "",
+                    False,
+                    f"{error} (t={at or 0.0:.3f} s)",
+                    None,
+                    t_s=at,
+                )  # fmt: skip
+            )
         except KeyboardInterrupt:
             ended, error = Ending.INTERRUPTED, "interrupted (Ctrl-C)"
         except BenchTimeout as exc:
