@@ -103,7 +103,10 @@ class BenchRig:
                 meter=self.meter,
             )
             self._opened.append(self.host)
-            ctx = FirmwareContext(self.bus_spec, self.clock, self.binding, self.device, open_bus)
+            stem = Path(log_path).with_suffix("") if log_path is not None else None
+            ctx = FirmwareContext(
+                self.bus_spec, self.clock, self.binding, self.device, open_bus, log_stem=stem
+            )
             self.firmware: Firmware = make_firmware(firmware, ctx)
             self._opened.append(self.firmware)
             self._lockstep = self.firmware.lockstep

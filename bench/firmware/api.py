@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from bench.errors import BenchError
@@ -86,6 +87,10 @@ class FirmwareContext:
     device: Device
     #: opens a bus connection for the spec (the rig's own ``open_bus``); set by the rig
     bus_opener: Callable[[str], can.BusABC] | None = None
+    #: where the firmware may keep its own output, as a path without suffix next to the run's
+    #: CAN log (e.g. ``reports/passive_sync``: write ``reports/passive_sync.firmware.txt``);
+    #: None when the run writes no files
+    log_stem: Path | None = None
 
     def open_bus(self) -> can.BusABC:
         """A new connection to the run's bus (closed by the firmware's ``close``)."""
