@@ -48,7 +48,6 @@ COMPILED: tuple[str, ...] = (
     "bench.controller.states",
     "bench.kinematics.single",
     "bench.nodes.base",
-    "bench.nodes.codes",
     "bench.nodes.drive",
     "bench.nodes.force",
     "bench.nodes.hmi",
@@ -59,6 +58,7 @@ COMPILED: tuple[str, ...] = (
     "bench.plant.readings",
     "bench.plant.drives",
     "bench.plant.pybullet_plant",
+    "bench.protocol.enums",
 )
 DIGEST_FILE = "_compiled.json"
 #: the mypyc group: the compiled modules share the C library ``<GROUP>__mypyc``

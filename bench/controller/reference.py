@@ -74,8 +74,8 @@ from bench.kinematics.single import (
     ik_one,
     joint_velocity_one,
 )
-from bench.nodes.codes import DriveCommand, DriveState, SetupCommand, StepperCommand
 from bench.plant.api import SERVO_AXES, SIDES
+from bench.protocol import DriveCommand, DriveState, SetupCommand, StepperCommand
 
 log = logging.getLogger(__name__)
 

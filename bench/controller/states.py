@@ -2,6 +2,8 @@
 
 Pure logic, no CAN and no clock: the controller feeds it HMI commands and machine events and
 reads back the state, the fault code and, for a refused command, a reason the HMI can display.
+The states, modes, commands, refusal reasons and fault codes are the DBC's value tables
+(:mod:`bench.protocol`).
 
     boot --(all nodes alive, protocol version ok)--> idle
     idle --SETUP--> setup --(setup axes in place)--> ready
@@ -16,34 +18,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-
-class State(enum.IntEnum):
-    BOOT = 0
-    IDLE = 1
-    SETUP = 2
-    READY = 3
-    RUNNING = 4
-    STOPPING = 5
-    FAULT = 6
-    ESTOP_LATCHED = 7
-
-
-class Mode(enum.IntEnum):
-    NONE = 0
-    PASSIVE_SYNC = 1
-    PASSIVE_ALTERNATING = 2
-    LATERAL_BEND = 3
-    ACTIVE = 4
-
-
-class Command(enum.IntEnum):
-    """HMI session commands."""
-
-    NONE = 0
-    SETUP = 1
-    START = 2
-    STOP = 3
-    RESET = 4
+from bench.protocol import Command, FaultCode, Mode, Reject, State
 
 
 class Event(enum.Enum):
@@ -55,30 +30,6 @@ class Event(enum.Enum):
     STILL = "still"  # all axes stopped after a stop ramp
     ESTOP_PRESSED = "estop_pressed"
     ESTOP_RELEASED = "estop_released"
-
-
-class Reject(enum.IntEnum):
-    """Why a command was refused (sent to the HMI)."""
-
-    NONE = 0
-    NOT_IN_THIS_STATE = 1
-    ESTOP_PRESSED = 2
-    NOT_SET_UP = 3
-    BAD_PARAMETER = 4
-    FAULT_ACTIVE = 5
-    UNKNOWN_COMMAND = 6
-
-
-class FaultCode(enum.IntEnum):
-    NONE = 0
-    ESTOP = 1
-    FORCE_CAP = 2
-    HMI_HEARTBEAT = 3
-    DRIVE_HEARTBEAT = 4
-    DRIVE_FAULT = 5
-    E2E = 6
-    RANGE = 7  # a setpoint would have left the range of motion or the machine range
-    PROTOCOL = 8
 
 
 @dataclass(frozen=True)
@@ -204,3 +155,15 @@ class SessionStateMachine:
     def moving(self) -> bool:
         """Whether the drives may follow a trajectory (setup or session motion or a stop ramp)."""
         return self.state in (State.SETUP, State.RUNNING, State.STOPPING)
+
+
+__all__ = [
+    "Command",
+    "Event",
+    "FaultCode",
+    "Mode",
+    "Outcome",
+    "Reject",
+    "SessionStateMachine",
+    "State",
+]

@@ -11,20 +11,20 @@ from __future__ import annotations
 
 from bench.canbus.clock import BenchClock
 from bench.nodes.base import Node, NodeConfig
-from bench.nodes.codes import DriveCommand, DriveState, FaultCode, NodeState
 from bench.nodes.drive import DriveNode
 from bench.nodes.force import ForceSensorNode
 from bench.nodes.host import NodeHost, Rig, default_nodes
 from bench.nodes.safety import SafetyNode
 from bench.nodes.setup import SetupNode
 from bench.nodes.stepper import StepperNode
+from bench.protocol import DriveCommand, DriveState, NodeFault, NodeState
 
 __all__ = [
     "BenchClock",
     "DriveCommand",
     "DriveNode",
     "DriveState",
-    "FaultCode",
+    "NodeFault",
     "ForceSensorNode",
     "Node",
     "NodeConfig",

@@ -11,8 +11,8 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from bench.nodes.codes import FaultCode, NodeState
 from bench.plant.readings import DriveStatus
+from bench.protocol import NodeFault, NodeState
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -21,11 +21,11 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 REJECT_FAULTS = {
-    "crc": FaultCode.CRC_ERRORS,
-    "counter_repeated": FaultCode.COUNTER_ERRORS,
-    "counter_skipped": FaultCode.COUNTER_ERRORS,
-    "range": FaultCode.RANGE_ERRORS,
-    "dlc": FaultCode.RANGE_ERRORS,
+    "crc": NodeFault.CRC_ERRORS,
+    "counter_repeated": NodeFault.COUNTER_ERRORS,
+    "counter_skipped": NodeFault.COUNTER_ERRORS,
+    "range": NodeFault.RANGE_ERRORS,
+    "dlc": NodeFault.RANGE_ERRORS,
 }
 
 
@@ -34,12 +34,12 @@ _FAULT_BIT = int(DriveStatus.FAULT)
 UNKNOWN_PLANT_FAULT = 255
 
 
-def fault_of_plant(code: int) -> FaultCode:
+def fault_of_plant(code: int) -> NodeFault:
     """The node's fault code for a plant's drive fault ``code`` (INTERNAL for one it lacks)."""
     try:
-        return FaultCode(code) if code else FaultCode.INTERNAL
+        return NodeFault(code) if code else NodeFault.INTERNAL
     except ValueError:
-        return FaultCode.INTERNAL
+        return NodeFault.INTERNAL
 
 
 @dataclass(frozen=True)
@@ -64,12 +64,12 @@ class CommandWatch:
         self.in_row = 0
         self.last_ok_s = t_s
 
-    def reject(self, kind: str) -> FaultCode | None:
+    def reject(self, kind: str) -> NodeFault | None:
         """Count one rejection; the fault to raise once there were too many in a row."""
         self.in_row += 1
         self.last_kind = kind
         if self.in_row >= self.config.max_rejects_in_row:
-            return REJECT_FAULTS.get(kind, FaultCode.COUNTER_ERRORS)
+            return REJECT_FAULTS.get(kind, NodeFault.COUNTER_ERRORS)
         return None
 
     def timed_out(self, t_s: float) -> bool:
@@ -90,7 +90,7 @@ class Node:
         self.binding = binding
         self.config = config or NodeConfig()
         self.node_state = NodeState.BOOT
-        self.fault_code = FaultCode.NONE
+        self.fault_code = NodeFault.NONE
         self.rejects: Counter[str] = Counter()
         self.protocol_ok = True
         major, minor, _ = binding.codec.protocol_version

@@ -25,7 +25,7 @@ import logging
 from typing import TYPE_CHECKING, Final
 
 from bench.nodes.base import CommandWatch, Node, NodeConfig, fault_of_plant
-from bench.nodes.codes import DriveCommand, DriveState, FaultCode, NodeState
+from bench.protocol import DriveCommand, DriveState, NodeFault, NodeState
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -117,7 +117,7 @@ class DriveNode(Node):
                 self.hold_position = self.plant.read(self.axis).position
             self.state = new
 
-    def fault(self, code: FaultCode, t_s: float) -> None:
+    def fault(self, code: NodeFault, t_s: float) -> None:
         self.fault_code = code
         self._go(S.FAULT_REACTION_ACTIVE, t_s)
 
@@ -146,7 +146,7 @@ class DriveNode(Node):
             if reset_edge:
                 self.plant.reset_fault(self.axis)
                 if not self.sto and self.protocol_ok:
-                    self.fault_code = FaultCode.NONE
+                    self.fault_code = NodeFault.NONE
                     self.watch.in_row = 0
                     self.watch.last_ok_s = None
                     self._go(S.SWITCH_ON_DISABLED, t_s)
@@ -155,16 +155,16 @@ class DriveNode(Node):
             if plant_fault:
                 self.fault(fault_of_plant(plant_fault), t_s)
             elif self.sto and self.state in _POWERED:
-                self.fault(FaultCode.ESTOP, t_s)
+                self.fault(NodeFault.ESTOP, t_s)
             elif self.state in _ENABLED and self.watch.timed_out(t_s):
                 log.warning(
                     "%s: no valid setpoint for %.3f s: fault",
                     self.name,
                     t_s - (self.watch.last_ok_s or 0.0),
                 )
-                self.fault(FaultCode.COMM_TIMEOUT, t_s)
+                self.fault(NodeFault.COMM_TIMEOUT, t_s)
             elif not self.protocol_ok and self.state in _POWERED:
-                self.fault(FaultCode.PROTOCOL_MISMATCH, t_s)
+                self.fault(NodeFault.PROTOCOL_MISMATCH, t_s)
             else:
                 self._command(t_s)
         self._drive_plant()

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from bench.nodes.base import Node, NodeConfig
-from bench.nodes.codes import ForceStatus
+from bench.protocol import ForceStatus
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding

@@ -10,8 +10,8 @@ import logging
 from typing import TYPE_CHECKING
 
 from bench.nodes.base import Node, NodeConfig
-from bench.nodes.codes import SafetyReason, SafetyState, SessionCommand
 from bench.plant.api import ALL_AXES
+from bench.protocol import Command, SafetyReason, SafetyState
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -37,7 +37,7 @@ class SafetyNode(Node):
         self.name = binding.codec.spec(binding.message("safety.status.state")).senders[0]
         self.latched = False
         self.reason = SafetyReason.NONE
-        self._last_command = SessionCommand.NONE
+        self._last_command = Command.NONE
 
     def rx_prefixes(self) -> list[str]:
         return ["hmi.session"]
@@ -50,10 +50,10 @@ class SafetyNode(Node):
         if cmd is None:
             return
         try:
-            c = SessionCommand(int(cmd))
+            c = Command(int(cmd))
         except ValueError:
             return
-        edge = c == SessionCommand.RESET and self._last_command != SessionCommand.RESET
+        edge = c == Command.RESET and self._last_command != Command.RESET
         if edge and self.latched and not self.plant.estop_pressed:
             log.info("%s: e-stop latch reset at %.3f s", self.name, t_s)
             self.latched = False

@@ -6,8 +6,8 @@ import logging
 from typing import TYPE_CHECKING
 
 from bench.nodes.base import CommandWatch, Node, NodeConfig, fault_of_plant
-from bench.nodes.codes import FaultCode, SetupCommand, SetupState
 from bench.plant.api import SETUP_AXES, DriveStatus
+from bench.protocol import NodeFault, SetupCommand, SetupState
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -64,7 +64,7 @@ class SetupNode(Node):
             if code is not None and self.state != SetupState.FAULT:
                 self._fault(code)
 
-    def _fault(self, code: FaultCode) -> None:
+    def _fault(self, code: NodeFault) -> None:
         log.warning("%s: fault %s", self.name, code.name)
         self.fault_code = code
         self.state = SetupState.FAULT
@@ -80,7 +80,7 @@ class SetupNode(Node):
             if edge:
                 for axis in SETUP_AXES:
                     self.plant.reset_fault(axis)
-                self.fault_code = FaultCode.NONE
+                self.fault_code = NodeFault.NONE
                 self.watch.in_row = 0
                 self.watch.last_ok_s = None
                 self.state = SetupState.IDLE
@@ -93,7 +93,7 @@ class SetupNode(Node):
         plant = self.plant
         readings = [plant.read(axis) for axis in SETUP_AXES]
         if self.state == SetupState.MOVING and self.watch.timed_out(t_s):
-            self._fault(FaultCode.COMM_TIMEOUT)
+            self._fault(NodeFault.COMM_TIMEOUT)
             return
         commanded = self._commanded
         if self.command == SetupCommand.MOVE and self.protocol_ok and self.targets:

@@ -6,8 +6,8 @@ import logging
 from typing import TYPE_CHECKING
 
 from bench.nodes.base import CommandWatch, Node, NodeConfig, fault_of_plant
-from bench.nodes.codes import FaultCode, StepperCommand, StepperState
 from bench.plant.api import DriveStatus
+from bench.protocol import NodeFault, StepperCommand, StepperState
 
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
@@ -66,7 +66,7 @@ class StepperNode(Node):
             if code is not None and self.state != StepperState.FAULT:
                 self._fault(code)
 
-    def _fault(self, code: FaultCode) -> None:
+    def _fault(self, code: NodeFault) -> None:
         log.warning("%s: fault %s", self.name, code.name)
         self.fault_code = code
         self.state = StepperState.FAULT
@@ -79,14 +79,14 @@ class StepperNode(Node):
         if self.state == StepperState.FAULT:
             if edge:
                 self.plant.reset_fault(self.axis)
-                self.fault_code = FaultCode.NONE
+                self.fault_code = NodeFault.NONE
                 self.watch.in_row = 0
                 self.watch.last_ok_s = None
                 self.state = StepperState.DISABLED
         elif plant_fault:
             self._fault(fault_of_plant(plant_fault))
         elif self.state != StepperState.DISABLED and self.watch.timed_out(t_s):
-            self._fault(FaultCode.COMM_TIMEOUT)
+            self._fault(NodeFault.COMM_TIMEOUT)
         elif self.command == StepperCommand.DISABLE:
             self.state = StepperState.DISABLED
         elif self.command == StepperCommand.STOP:

@@ -21,10 +21,10 @@ from bench.canbus.binding import load_binding
 from bench.canbus.bus import open_bus
 from bench.canbus.clock import BenchClock, to_ns
 from bench.canbus.port import CanPort
-from bench.nodes.codes import DriveCommand, DriveState, SetupCommand, StepperCommand
 from bench.nodes.drive import DriveNode
 from bench.nodes.host import NodeHost
 from bench.plant.api import ALL_AXES, SERVO_AXES, AxisReading, DriveFault, DriveStatus, ForceReading
+from bench.protocol import DriveCommand, DriveState, SetupCommand, StepperCommand
 
 TARGET_FPS = 9000.0
 

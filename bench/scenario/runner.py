@@ -535,7 +535,7 @@ class ScenarioRun:
             plant.set_patient_effort(side, k * fx, k * fz)
 
     def _drive_fault(self, rig: BenchRig, axis: str) -> None:
-        from bench.nodes.codes import FaultCode as NodeFault
+        from bench.protocol import NodeFault
 
         node: Any = rig.host.node("setup" if axis.startswith("setup.") else axis)
         hook = getattr(node, "fault", None) or getattr(node, "_fault", None)

@@ -11,7 +11,7 @@ from fakeplant import FakePlant
 from bench.canbus import BenchClock, CanPort, FaultInjector, FaultSpec, RxFrame, open_bus
 from bench.errors import InputError
 from bench.nodes import DriveNode, NodeHost
-from bench.nodes.codes import DriveState, FaultCode
+from bench.protocol import DriveState, NodeFault
 
 STATUS = "LeftHandleX_Status"
 IN_300_MS = 61  # every 5 ms from the first step (t = 1 ms) to t = 300 ms
@@ -149,7 +149,7 @@ def test_rx_drop_of_setpoints_faults_the_drive(make: Make) -> None:
     assert drive.state == DriveState.OPERATION_ENABLED
     h.run(0.3)
     assert drive.state == DriveState.FAULT
-    assert drive.fault_code == FaultCode.COMM_TIMEOUT
+    assert drive.fault_code == NodeFault.COMM_TIMEOUT
 
 
 def test_fault_spec_from_plain_data() -> None:

@@ -11,7 +11,7 @@ import pytest
 
 from bench.canbus import BenchClock, CanPort, default_codec, open_bus
 from bench.canbus.remote import RemoteServer
-from bench.nodes.codes import DriveCommand, DriveState
+from bench.protocol import DriveCommand, DriveState
 
 pytest.importorskip("can_remote", reason="python-can-remote is not installed")
 

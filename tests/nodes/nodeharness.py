@@ -9,7 +9,7 @@ from fakeplant import FakePlant
 
 from bench.canbus import BenchClock, CanPort, FaultInjector, FaultSpec, RxFrame, open_bus
 from bench.nodes import NodeConfig, NodeHost
-from bench.nodes.codes import DriveCommand
+from bench.protocol import DriveCommand
 
 SETPOINT = {"left.handle_x": "LeftHandleX_Setpoint", "right.handle_phi": "RightHandlePhi_Setpoint"}
 

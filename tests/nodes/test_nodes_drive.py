@@ -9,10 +9,10 @@ from nodeharness import Bench
 
 from bench.canbus import FaultSpec
 from bench.nodes import DriveNode, NodeConfig
-from bench.nodes.codes import DriveCommand as C
-from bench.nodes.codes import DriveState as S
-from bench.nodes.codes import FaultCode
 from bench.plant.api import DriveFault
+from bench.protocol import DriveCommand as C
+from bench.protocol import DriveState as S
+from bench.protocol import NodeFault
 
 AXIS = "left.handle_x"
 
@@ -41,7 +41,7 @@ def _enable(b: Bench, position: float = 1.25) -> None:
 def test_boots_into_switch_on_disabled_and_reports_it(bench: Bench) -> None:
     bench.run(0.01)
     assert bench.status()["State"] == S.SWITCH_ON_DISABLED
-    assert bench.status()["FaultCode"] == FaultCode.NONE
+    assert bench.status()["FaultCode"] == NodeFault.NONE
     assert _drive(bench).transitions[0][1:] == (S.NOT_READY_TO_SWITCH_ON, S.SWITCH_ON_DISABLED)
 
 
@@ -101,13 +101,13 @@ def test_quick_stop_holds_position_and_enable_resumes(bench: Bench) -> None:
 @pytest.mark.parametrize(
     ("kind", "code"),
     [
-        ("bad_crc", FaultCode.CRC_ERRORS),
-        ("corrupt", FaultCode.CRC_ERRORS),
-        ("freeze_counter", FaultCode.COUNTER_ERRORS),
+        ("bad_crc", NodeFault.CRC_ERRORS),
+        ("corrupt", NodeFault.CRC_ERRORS),
+        ("freeze_counter", NodeFault.COUNTER_ERRORS),
     ],
 )
 def test_drive_faults_after_three_bad_setpoints_in_a_row(
-    vspec: str, kind: str, code: FaultCode
+    vspec: str, kind: str, code: NodeFault
 ) -> None:
     b = Bench(vspec)
     try:
@@ -136,7 +136,7 @@ def test_skipped_counters_in_a_row_fault_the_drive(vspec: str) -> None:
         b.run(0.04)
         d = _drive(b)
         assert d.rejects["counter_skipped"] >= 3  # every frame that arrives follows a gap
-        assert d.state == S.FAULT and d.fault_code == FaultCode.COUNTER_ERRORS
+        assert d.state == S.FAULT and d.fault_code == NodeFault.COUNTER_ERRORS
     finally:
         b.close()
 
@@ -219,7 +219,7 @@ def test_out_of_range_setpoints_fault_the_drive(bench: Bench) -> None:
         )
     bench.step(2)
     assert d.rejects["range"] == 3
-    assert d.state == S.FAULT and d.fault_code == FaultCode.RANGE_ERRORS
+    assert d.state == S.FAULT and d.fault_code == NodeFault.RANGE_ERRORS
 
 
 def test_setpoint_timeout_faults_the_drive(bench: Bench) -> None:
@@ -229,7 +229,7 @@ def test_setpoint_timeout_faults_the_drive(bench: Bench) -> None:
     assert _drive(bench).state == S.OPERATION_ENABLED
     bench.run(0.03)
     assert _drive(bench).state == S.FAULT
-    assert _drive(bench).fault_code == FaultCode.COMM_TIMEOUT
+    assert _drive(bench).fault_code == NodeFault.COMM_TIMEOUT
     assert not bench.plant.axes[AXIS].enabled
 
 
@@ -238,12 +238,12 @@ def test_plant_fault_and_fault_reset_on_the_rising_edge(bench: Bench) -> None:
     bench.plant.inject_fault(AXIS, DriveFault.FOLLOWING_ERROR)
     bench.run(0.01)
     d = _drive(bench)
-    assert d.state == S.FAULT and d.fault_code == FaultCode.FOLLOWING_ERROR
-    assert bench.status()["FaultCode"] == FaultCode.FOLLOWING_ERROR
+    assert d.state == S.FAULT and d.fault_code == NodeFault.FOLLOWING_ERROR
+    assert bench.status()["FaultCode"] == NodeFault.FOLLOWING_ERROR
     assert S.FAULT_REACTION_ACTIVE in [new for _, _, new in d.transitions]
     bench.drive(C.FAULT_RESET)
     bench.run(0.02)
-    assert d.state == S.SWITCH_ON_DISABLED and d.fault_code == FaultCode.NONE
+    assert d.state == S.SWITCH_ON_DISABLED and d.fault_code == NodeFault.NONE
     bench.drive(C.SHUTDOWN)
     bench.run(0.02)
     assert d.state == S.READY_TO_SWITCH_ON
@@ -272,7 +272,7 @@ def test_estop_faults_enabled_drives_until_released_and_reset(bench: Bench) -> N
     bench.plant.set_estop(True)
     bench.run(0.03)
     d = _drive(bench)
-    assert d.state == S.FAULT and d.fault_code == FaultCode.ESTOP
+    assert d.state == S.FAULT and d.fault_code == NodeFault.ESTOP
     assert bench.status("Safety_Status")["StoActive"] == 1
     bench.drive(C.FAULT_RESET)
     bench.run(0.02)
@@ -342,4 +342,4 @@ def test_a_plant_without_fault_is_checked_through_its_readings(bench: Bench) -> 
     assert _drive(bench).state == S.OPERATION_ENABLED
     fake.inject_fault(AXIS, DriveFault.OVERLOAD)
     bench.run(0.01)
-    assert _drive(bench).state == S.FAULT and _drive(bench).fault_code == FaultCode.OVERLOAD
+    assert _drive(bench).state == S.FAULT and _drive(bench).fault_code == NodeFault.OVERLOAD

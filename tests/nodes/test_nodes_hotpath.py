@@ -13,8 +13,8 @@ import pytest
 from fakeplant import FakePlant
 from nodeharness import Bench
 
-from bench.nodes.codes import SetupState
 from bench.plant.api import SETUP_AXES, DriveFault
+from bench.protocol import SetupState
 
 TARGETS = {"BedLift": 0.6, "SupportHeight": 0.22, "SupportForeAft": 0.95}
 

@@ -10,10 +10,10 @@ from nodeharness import Bench
 
 from bench.canbus import default_codec
 from bench.nodes import DriveNode, SafetyNode, StepperNode
-from bench.nodes.codes import DriveCommand as C
-from bench.nodes.codes import DriveState, FaultCode, SafetyState, SetupState, StepperState
 from bench.nodes.safety import limit_switch_bits
 from bench.plant.api import ALL_AXES, ForceReading
+from bench.protocol import DriveCommand as C
+from bench.protocol import DriveState, NodeFault, SafetyState, SetupState, StepperState
 
 
 @pytest.fixture
@@ -47,7 +47,7 @@ def test_stepper_faults_on_timeout_and_resets(bench: Bench) -> None:
     bench.run(0.05)
     bench.stop("TailStepper_Command")
     bench.run(0.1)
-    assert bench.status("TailStepper_Status")["FaultCode"] == FaultCode.COMM_TIMEOUT
+    assert bench.status("TailStepper_Status")["FaultCode"] == NodeFault.COMM_TIMEOUT
     assert bench.status("TailStepper_Status")["State"] == StepperState.FAULT
     bench.every("TailStepper_Command", {"Command": 3, "TargetAngle": 0.0})
     bench.run(0.03)
@@ -145,4 +145,4 @@ def test_protocol_mismatch_while_enabled_faults_the_drive(bench: Bench) -> None:
     bench.every("ProtocolVersion", {"Major": 3})
     bench.run(0.01)
     node = bench.host.node("left.handle_x")
-    assert node.fault_code == FaultCode.PROTOCOL_MISMATCH
+    assert node.fault_code == NodeFault.PROTOCOL_MISMATCH

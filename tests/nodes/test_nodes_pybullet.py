@@ -8,9 +8,9 @@ import pytest
 
 from bench.canbus import BenchClock, CanPort, open_bus
 from bench.nodes import DriveNode, NodeHost
-from bench.nodes.codes import DriveCommand as C
-from bench.nodes.codes import DriveState, FaultCode
 from bench.plant.api import Plant
+from bench.protocol import DriveCommand as C
+from bench.protocol import DriveState, NodeFault
 
 pytest.importorskip("pybullet", reason="pybullet is not installed")
 
@@ -56,4 +56,4 @@ def test_drives_follow_setpoints_on_the_pybullet_plant(plant: Plant, vspec: str)
         host.run(0.03)
         drive = host.node("left.handle_x")
         assert isinstance(drive, DriveNode)
-        assert drive.state == DriveState.FAULT and drive.fault_code == FaultCode.ESTOP
+        assert drive.state == DriveState.FAULT and drive.fault_code == NodeFault.ESTOP

@@ -11,8 +11,8 @@ import pytest
 from nodeharness import Bench
 
 from bench.nodes import DriveNode
-from bench.nodes.codes import DriveCommand as C
-from bench.nodes.codes import DriveState as S
+from bench.protocol import DriveCommand as C
+from bench.protocol import DriveState as S
 
 
 @pytest.fixture
