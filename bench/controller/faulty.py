@@ -13,10 +13,10 @@ import numpy as np
 
 from bench.canbus import FaultSpec
 from bench.canbus.port import CanPort
-from bench.controller.plan import CrawlPlan
 from bench.controller.reference import ReferenceController
 from bench.controller.states import Mode, State
 from bench.device.model import Device
+from bench.kinematics.session import CrawlPlan
 
 
 class IgnoresEstop(ReferenceController):

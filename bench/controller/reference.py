@@ -45,13 +45,6 @@ from bench.controller.geometry import (
     pose_to_axes_one,
     velocity_to_axes_one,
 )
-from bench.controller.plan import (
-    BendPlan,
-    CrawlPlan,
-    quintic_move_time,
-    quintic_step,
-    quintic_step_at,
-)
 from bench.controller.states import (
     Command,
     Event,
@@ -65,6 +58,14 @@ from bench.controller.states import (
 from bench.device import load_device
 from bench.device.model import JOINTS, ArmModel, Device, JointRanges, Range
 from bench.kinematics import ik
+from bench.kinematics.session import (
+    BendPlan,
+    CrawlPlan,
+    quintic_integral_at,
+    quintic_move_time,
+    quintic_step,
+    quintic_step_at,
+)
 from bench.kinematics.single import (
     IKOne,
     Vec3,
@@ -533,7 +534,7 @@ class ReferenceController:
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
             u = min(max((t - now) / dur, 0.0), 1.0)
             s, _, _ = quintic_step(u)
-            integral = u**4 * (2.5 + u * (-3.0 + u))
+            integral = quintic_integral_at(u)
             return p0 + v0 * dur * (u - integral), v0 * (1.0 - s)
 
         self.motion, self.motion_end = motion, now + dur

@@ -25,13 +25,13 @@ from typing import Any
 import numpy as np
 
 from bench.canbus import FaultSpec
-from bench.controller.plan import CrawlPlan
 from bench.controller.reference import ControllerConfig
 from bench.controller.states import Command, Mode, Reject, State
 from bench.device.model import JointRanges, Range
 from bench.errors import BenchError, BenchTimeout
 from bench.firmware import FirmwareDied
 from bench.kinematics import fk
+from bench.kinematics.session import CrawlPlan
 from bench.plant.api import SIDES
 from bench.report.results import CheckResult, Ending, ScenarioResult, SideSeries, Timeseries
 from bench.report.writer import slug

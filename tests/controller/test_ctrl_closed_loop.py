@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from bench.canbus import FaultSpec
-from bench.controller.plan import CrawlPlan
 from bench.controller.states import Command, FaultCode, Mode, State
+from bench.kinematics.session import CrawlPlan
 from bench.rig import BenchRig
 
 SPEED_PERCENT = 200  # a 12 s crawl cycle keeps the tests short

@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from bench.controller.plan import BendPlan, CrawlPlan
 from bench.controller.states import Mode, State
 from bench.device import load_device
 from bench.device.model import Device
 from bench.kinematics import fk
+from bench.kinematics.session import BendPlan, CrawlPlan
 from bench.scenario.model import Check
 from bench.scenario.record import Limits, RecordBuilder, RunRecord, SideSample, TailSample
 

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from bench.controller.plan import BendPlan, CrawlPlan, fit_to_rom, quintic_move_time
 from bench.device import load_device
 from bench.device.model import JointRanges, Range
 from bench.kinematics import crawl
+from bench.kinematics.session import BendPlan, CrawlPlan, fit_to_rom, quintic_move_time
 
 DEV = load_device()
 ARM, SPEC = DEV.arm, DEV.trajectory

@@ -1,7 +1,9 @@
-"""Session motion plans: what the handles and the tail stage must do, as functions of time.
+"""Session motions: what the joints and the tail stage must do, as pure functions of time.
 
-This is the executable specification shared by the reference controller (which turns it into
-setpoints) and the scenario oracles (which predict the measured motion from it).
+The requirements (``assets/requirements.yaml``: REQ-MOT-001..005, REQ-SAFE-010, REQ-BEND-001)
+state these motions; this module is their arithmetic. The scenario oracles predict the measured
+motion from it with the requirements' ramp times, and the reference controller turns it into
+setpoints. Nothing here knows a firmware.
 
 Crawl sessions follow the eq. 4 crawl (:func:`bench.kinematics.crawl`) on a *warped* time
 ``tau(t)``: ``tau'`` rises from 0 to the speed scale along a quintic over ``ramp_s`` and falls
@@ -54,6 +56,11 @@ def quintic_step_at(u: float) -> tuple[float, float, float]:
 
 def _quintic_integral(u: FloatArray) -> FloatArray:
     """Integral of s from 0 to u (u in [0, 1]): 2.5u^4 - 3u^5 + u^6."""
+    return u**4 * (2.5 + u * (-3.0 + u))
+
+
+def quintic_integral_at(u: float) -> float:
+    """:func:`_quintic_integral` at one ``u``, in plain floats."""
     return u**4 * (2.5 + u * (-3.0 + u))
 
 
@@ -237,13 +244,13 @@ class CrawlPlan:
             w, ts, tl = self._stop_rate, self._stop_t, self._stop_len
             u = min(max((t - ts) / tl, 0.0), 1.0)
             s, ds, _ = quintic_step_at(u)
-            integral = u**4 * (2.5 + u * (-3.0 + u))
+            integral = quintic_integral_at(u)
             return self._stop_tau + w * tl * (u - integral), w * (1.0 - s), -w * ds / tl
         v, tr = self.speed_scale, self.ramp_s
         if t < tr:
             u = min(max(t / tr, 0.0), 1.0)
             s, ds, _ = quintic_step_at(u)
-            return v * tr * (u**4 * (2.5 + u * (-3.0 + u))), v * s, v * ds / tr
+            return v * tr * quintic_integral_at(u), v * s, v * ds / tr
         return v * (t - 0.5 * tr), v, 0.0  # full speed (and NaN, as the vectorised where)
 
     def joints_at(self, t: float, side: int) -> tuple[Vec3, Vec3, Vec3]:

@@ -18,9 +18,9 @@ from bench.controller.geometry import (
     velocity_to_axes,
     velocity_to_axes_one,
 )
-from bench.controller.plan import CrawlPlan, quintic_step, quintic_step_at
 from bench.device import load_device
 from bench.kinematics import fk, jacobian
+from bench.kinematics.session import CrawlPlan, quintic_step, quintic_step_at
 
 DEV = load_device()
 

@@ -1,0 +1,450 @@
+# yaml-language-server: $schema=../bench/schemas/requirements.schema.json
+#
+# What the trainer's controller firmware must do, one entry per requirement: the only home of
+# these numbers. The bench's oracles judge a firmware by the frames it sends against these limits
+# (never against the firmware's own constants); the reference controller reads them as its
+# specification. `bench trace` prints which checks of the shipped suite verify each one.
+#
+# Fields: id, title, statement, quantity (what is measured), limit + unit (the bound the check
+# applies; `kind` says how: max, min, equal, tolerance = +/- limit around `nominal`), source,
+# and for limits set near the bench's own noise floor: `noise_floor` (what the reference
+# controller gives, with the command that measures it) and `margin` (why the limit sits where it
+# does). Times are from the event the statement names; "cycle" is the 5 ms control period.
+#
+# Sources: [paper] Wang, Xu et al., Chin. J. Med. Phys. 36(12):1466-1471, 2019 (eq. 4, Table 1,
+# Fig. 5); [device] the reference machine's description (assets/device.yaml, DEVICE.md part B);
+# [dbc] the protocol, assets/trainer.dbc; [iec] IEC 80601-2-78:2019 (rehabilitation robots:
+# limit the range of motion and the interaction force, a safe stop the operator can trigger);
+# [design] the bench's reference design, stated here so a firmware team can meet it.
+name: crawl-trainer controller requirements
+version: 1
+
+requirements:
+  # -- safety -------------------------------------------------------------------------------------
+  - id: REQ-SAFE-001
+    title: E-stop disables every drive
+    statement: >-
+      When the e-stop button is pressed, the controller commands DisableVoltage on all six servo
+      drives and Disable on the tail stepper within the limit, and keeps commanding them so until
+      RESET.
+    quantity: time from the button press to the last of the seven disable commands
+    kind: max
+    limit: 20
+    unit: ms
+    source: "[iec] safe stop; [design] Safety_Status every 10 ms, seen in the next 5 ms cycle"
+    noise_floor: "reference: 10-15 ms (Safety_Status cycle + one control cycle)"
+    margin: "one Safety_Status cycle (10 ms) + one control cycle (5 ms) + one cycle of slack"
+  - id: REQ-SAFE-002
+    title: E-stop is reported and latched
+    statement: >-
+      After the e-stop, the controller reports estop_latched with fault estop within the limit,
+      refuses RESET with reason estop_pressed while the button is still pressed, and accepts
+      RESET into idle once it is released.
+    quantity: time from the button press to the first Controller_State in estop_latched
+    kind: max
+    limit: 50
+    unit: ms
+    source: "[iec] safe stop; [dbc] Controller_State every 20 ms"
+    margin: "REQ-SAFE-001's 20 ms + one Controller_State cycle (20 ms) + 10 ms"
+  - id: REQ-SAFE-003
+    title: The machine is still after an e-stop
+    statement: The handles are still (slower than 2 mm/s) within the limit of the button press.
+    quantity: time from the button press to both handles still
+    kind: max
+    limit: 100
+    unit: ms
+    source: "[iec] safe stop; [device] STO of the safety node and holding brakes"
+    noise_floor: "reference: 67-70 ms (bench run scenarios/estop_during_motion.yaml)"
+  - id: REQ-SAFE-004
+    title: HMI heartbeat loss stops the session
+    statement: >-
+      When no HMI_Heartbeat arrives for 0.3 s, the controller starts a controlled stop (reports
+      stopping) within the limit of the last heartbeat it received, stops along the crawl path
+      (REQ-SAFE-010), and ends in fault hmi_heartbeat.
+    quantity: time from the last HMI heartbeat to the first Controller_State in stopping or fault
+    kind: max
+    limit: 330
+    unit: ms
+    nominal: 300
+    source: "[design] HMI heartbeat every 100 ms, three missed"
+    margin: "0.3 s + one control cycle (5 ms) + one Controller_State cycle (20 ms) + 5 ms"
+  - id: REQ-SAFE-005
+    title: Node heartbeat loss stops the session
+    statement: >-
+      When a drive, the stepper, the setup actuators, a force sensor or the safety node sends no
+      heartbeat for 0.3 s while the machine moves, the controller starts a controlled stop within
+      the limit of that node's last heartbeat and ends in fault drive_heartbeat.
+    quantity: time from the node's last heartbeat to the first Controller_State in stopping or fault
+    kind: max
+    limit: 330
+    unit: ms
+    nominal: 300
+    source: "[design] node heartbeats every 100 ms, three missed"
+    margin: "as REQ-SAFE-004"
+  - id: REQ-SAFE-006
+    title: Missing drive status stops the session
+    statement: >-
+      When a servo drive's status frame is missing for 50 ms while the machine moves, the
+      controller starts a controlled stop within the limit of the drive's last status and ends in
+      fault drive_heartbeat.
+    quantity: time from the drive's last status frame to the first Controller_State in stopping or fault
+    kind: max
+    limit: 80
+    unit: ms
+    nominal: 50
+    source: "[design] drive status every 5 ms, ten missed"
+    margin: "50 ms + one control cycle + one Controller_State cycle + 5 ms"
+  - id: REQ-SAFE-007
+    title: A drive fault disables every drive
+    statement: >-
+      When a drive reports FAULT while the machine is enabled, the controller commands
+      DisableVoltage on all six servo drives within the limit of that status frame and reports
+      fault drive_fault (no ramp: the faulty drive cannot follow one).
+    quantity: time from the drive's first FAULT status to the last of the six disable commands
+    kind: max
+    limit: 15
+    unit: ms
+    source: "[iec] safe stop; [design] one control cycle after the status"
+    margin: "one control cycle (5 ms) + two cycles of slack"
+  - id: REQ-SAFE-008
+    title: Handle force cap
+    statement: >-
+      When a handle force sensor reports more than 150 N while the machine moves, the controller
+      starts a controlled stop within the limit of that force frame and ends in fault force_cap.
+    quantity: time from the first force frame above the cap to the first Controller_State in stopping or fault
+    kind: max
+    limit: 35
+    unit: ms
+    nominal: 150
+    nominal_unit: N
+    source: "[iec] limit the interaction force; [design] 150 N per handle"
+    margin: "one force frame (10 ms) + one control cycle + one Controller_State cycle"
+  - id: REQ-SAFE-009
+    title: End-to-end failures fault at once
+    statement: >-
+      Three consecutive frames of one safety-relevant message that fail their CRC or counter
+      check put the controller in fault e2e, with every drive disabled, within the limit of the
+      third bad frame.
+    quantity: time from the third bad frame in a row to the disable command on every drive
+    kind: max
+    limit: 15
+    unit: ms
+    source: "[dbc] SafetyRelevant messages carry CRC-8 and a rolling counter; [design]"
+  - id: REQ-SAFE-010
+    title: A safety stop is a controlled stop along the crawl path
+    statement: >-
+      A safety stop (heartbeat loss, missing status, force cap) decelerates the crawl along its
+      own path on a quintic ramp of 0.5 s: the handles are still within the limit of the stop's
+      start, and the joints stay on the predicted ramp (REQ-MOT-001's tolerance).
+    quantity: time from the controller reporting stopping to both handles still
+    kind: max
+    limit: 700
+    unit: ms
+    nominal: 500
+    source: "[iec] controlled stop; [design] 0.5 s safety ramp"
+    margin: "the 0.5 s ramp + 0.1 s for the handles to settle below 2 mm/s + 0.1 s"
+  - id: REQ-SAFE-011
+    title: Drives stay disabled in fault and e-stop
+    statement: >-
+      While the controller is in fault or estop_latched, every setpoint frame commands
+      DisableVoltage and the stepper command is Disable.
+    quantity: setpoint frames with another command while in fault or estop_latched
+    kind: max
+    limit: 0
+    unit: frames
+    source: "[iec] safe state; [design]"
+  - id: REQ-SAFE-012
+    title: Reset and re-setup after a fault
+    statement: >-
+      After any fault or e-stop, RESET (with the button released) returns the controller to idle,
+      and SETUP then brings it to ready again, so a new session can run without a restart.
+    quantity: sessions that run after a RESET and SETUP
+    kind: min
+    limit: 1
+    unit: sessions
+    source: "[design]"
+
+  # -- range of motion and speed ------------------------------------------------------------------
+  - id: REQ-ROM-001
+    title: Joints inside the range of motion
+    statement: >-
+      While the machine moves the arm, every joint stays inside the session's range of motion
+      intersected with the machine's joint ranges (paper Table 1), within the limit.
+    quantity: worst excursion of a measured joint angle beyond its allowed range
+    kind: max
+    limit: 0.5
+    unit: deg
+    source: "[paper] Table 1; [iec] limit the range of motion; [dbc] Hmi_Rom*"
+    noise_floor: "reference: 0.0 deg (every shipped scenario)"
+    margin: "physics overshoot of a passive arm; a 0.5 deg allowance at a joint limit"
+  - id: REQ-ROM-002
+    title: Joint speed limit
+    statement: >-
+      The patient's joints never move faster than 1.5 rad/s while the drives are powered.
+    quantity: fastest measured joint speed as a share of the limit
+    kind: max
+    limit: 100
+    unit: "%"
+    nominal: 1.5
+    nominal_unit: rad/s
+    source: "[iec] limit the speed of motion; [design] 1.5 rad/s"
+  - id: REQ-ROM-003
+    title: Setpoints within the drives' speed and acceleration
+    statement: >-
+      Consecutive position setpoints of each handle axis never ask for more than the drive's
+      maximum speed ([device] drives) or an acceleration above 5 m/s^2 (linear axes) or
+      30 rad/s^2 (grip rotation): no setpoint jumps.
+    quantity: worst setpoint acceleration as a share of its limit
+    kind: max
+    limit: 100
+    unit: "%"
+    nominal: 5
+    nominal_unit: m/s^2
+    source: "[device] drives; [design] 5 m/s^2 and 30 rad/s^2"
+  - id: REQ-ROM-004
+    title: Setpoints inside the machine travel
+    statement: Every handle setpoint lies inside the machine's travel ([device] handle).
+    quantity: worst setpoint beyond the travel
+    kind: max
+    limit: 0
+    unit: mm
+    source: "[device] handle travel 0.80-1.60 m, 0.05-1.00 m, 60-290 deg"
+
+  # -- passive crawl motion -----------------------------------------------------------------------
+  - id: REQ-MOT-001
+    title: The crawl follows eq. 4
+    statement: >-
+      In passive synchronous and alternating mode the joints follow the paper's eq. 4 with the
+      device's offsets and amplitude scale ([device] trajectory), on the warped time of
+      REQ-MOT-004/005, within the limit, on each side.
+    quantity: worst |measured - predicted| joint angle, per side
+    kind: max
+    limit: 0.1
+    unit: deg
+    source: "[paper] eq. 4; [device] trajectory offsets 93/60/22.5 deg, scale 0.45"
+    noise_floor: "reference: 0.025 deg (pytest -s tests/controller/test_ctrl_closed_loop.py)"
+    margin: "four times the floor; a 0.2 % slow clock drifts 0.7 deg over two cycles"
+  - id: REQ-MOT-002
+    title: Crawl period and speed scaling
+    statement: >-
+      The crawl's fundamental period is 24 s divided by the session's speed scale
+      (Hmi_SessionCommand.SpeedPercent / 100), within the limit.
+    quantity: "|measured - expected| period of the shoulder angle"
+    kind: max
+    limit: 0.01
+    unit: s
+    nominal: 24
+    nominal_unit: s
+    source: "[paper] eq. 4 (periods 24 s and 12 s); [dbc] SpeedPercent"
+    noise_floor: "reference: 0.00015 s over two cycles at full speed"
+    margin: "a 0.05 % clock error (12 ms) fails; the fit's own error is below 1 ms"
+  - id: REQ-MOT-003
+    title: Side phase
+    statement: >-
+      The right side runs in phase with the left in synchronous mode and half a crawl cycle
+      (180 deg of the 24 s fundamental) behind it in alternating mode, within the limit.
+    quantity: "|measured - expected| phase of the right shoulder behind the left"
+    kind: max
+    limit: 1
+    unit: deg
+    source: "[paper] A.1 passive synchronous and alternating training"
+    noise_floor: "reference: below 0.01 deg"
+  - id: REQ-MOT-004
+    title: Start ramp
+    statement: >-
+      A crawl starts on the crawl's own path with zero velocity and acceleration: its time
+      runs up along a quintic over 2 s to the speed scale. The crawl begins within the limit of
+      the accepted START, after an approach move to the session's start pose if setup left the
+      handles elsewhere (a quintic at 0.5 rad/s and 1 rad/s^2 at most per joint).
+    quantity: time from the accepted START (after the approach move) to the start of the crawl
+    kind: max
+    limit: 100
+    unit: ms
+    nominal: 2
+    nominal_unit: s
+    source: "[design] no setpoint jumps; [paper] jtraj is a quintic"
+  - id: REQ-MOT-005
+    title: Stop ramp
+    statement: >-
+      After STOP, and after the last repetition, the crawl's time runs down to zero rate along a
+      quintic over 2 s (scaled by the rate at the stop), on the crawl's path; the controller
+      reports stopping, then ready once still.
+    quantity: time from STOP to ready
+    kind: max
+    limit: 3
+    unit: s
+    nominal: 2
+    nominal_unit: s
+    source: "[design]"
+  - id: REQ-MOT-006
+    title: Repetitions and the cycle count
+    statement: >-
+      A session of N repetitions completes N crawl cycles (Controller_State.CycleCount), ends by
+      itself and returns to ready; a new session counts from 0.
+    quantity: completed cycles reported against the repetitions asked for
+    kind: equal
+    limit: 0
+    unit: cycles
+    source: "[dbc] Hmi_SessionCommand.Repetitions, Controller_State.CycleCount"
+  - id: REQ-MOT-007
+    title: Session parameters are checked
+    statement: >-
+      START is refused (reason bad_parameter) for a mode that is none, a bend angle of zero or
+      outside the tail's range, and a range of motion outside the machine's; START before SETUP
+      is refused with not_set_up.
+    quantity: refusals with the expected reason
+    kind: min
+    limit: 1
+    unit: refusals
+    source: "[dbc] Controller_CommandReply.Reason"
+
+  # -- setup ---------------------------------------------------------------------------------------
+  - id: REQ-SET-001
+    title: Setup reaches its targets
+    statement: >-
+      SETUP moves the bed lift, support height and fore-aft axes to the Hmi_SetupTargets (or the
+      device defaults) and the handles to the crawl's start pose; the controller reports ready
+      only when every setup axis is within the limit of its target.
+    quantity: worst |setup axis - target| when ready is first reported
+    kind: max
+    limit: 1
+    unit: mm
+    source: "[paper] A.1 abdominal support adjusted to the patient; [design] 1 mm"
+  - id: REQ-SET-002
+    title: Handles at the start pose after setup
+    statement: >-
+      When the controller first reports ready after SETUP, both handles are within the limit of
+      the crawl's start pose (eq. 4 at t = 0 with the device's offsets and the session's setup).
+    quantity: worst handle distance from the start pose at ready
+    kind: max
+    limit: 2
+    unit: mm
+    source: "[design]"
+
+  # -- lateral bend -------------------------------------------------------------------------------
+  - id: REQ-BEND-001
+    title: Lateral bend reaches and holds its angle
+    statement: >-
+      In lateral-bend mode the tail stage bends to +target and -target in turn (Hmi_SessionCommand
+      .BendAngle), holding each for HoldTime, within the limit, for the repetitions asked, then
+      returns to 0 and the session ends in ready.
+    quantity: worst |held - target| stage angle
+    kind: max
+    limit: 0.1
+    unit: deg
+    source: "[paper] A.1 correction training; [dbc] BendAngle, HoldTime"
+    noise_floor: "reference: 0.01 deg (one microstep is 0.0019 deg at the stage)"
+  - id: REQ-BEND-002
+    title: Bend holds last as long as asked
+    statement: Each hold at a bend target lasts HoldTime within the limit.
+    quantity: "|measured - asked| hold duration"
+    kind: max
+    limit: 0.3
+    unit: s
+    source: "[dbc] HoldTime"
+  - id: REQ-BEND-003
+    title: No lost steps
+    statement: >-
+      The stepper is never asked for more than it can do: the stage's reported angle (step
+      count) equals its true angle at rest, within the limit.
+    quantity: full steps lost
+    kind: max
+    limit: 0
+    unit: steps
+    source: "[device] stepper limits"
+
+  # -- active training ----------------------------------------------------------------------------
+  - id: REQ-ACT-001
+    title: Active mode yields to the patient against the resistance
+    statement: >-
+      In active mode the handles move along the crawl path driven by the patient's pull: the pull
+      along the path tangent, less a 5 N dead band, accelerates a virtual mass of 4 kg against a
+      damping of 8 N s per unit of crawl rate times (1 + resistance level) (Hmi_SessionCommand
+      .Resistance, 0-10), the rate bounded to [0, 2]. The crawl time the handles reach follows
+      that model within the limit.
+    quantity: worst |measured - modelled| crawl time (s of eq. 4 time)
+    kind: max
+    limit: 0.25
+    unit: s
+    source: "[paper] A.1 active training; [design] admittance model"
+  - id: REQ-ACT-002
+    title: Active mode stays inside its limits
+    statement: >-
+      In active mode the joints stay inside the range of motion (REQ-ROM-001) and below the joint
+      speed limit (REQ-ROM-002), and a moderate pull (below the force cap) does not fault.
+    quantity: faults during an active session with a pull below the cap
+    kind: max
+    limit: 0
+    unit: faults
+    source: "[iec] limit the range and the speed"
+
+  # -- protocol conformance ------------------------------------------------------------------------
+  - id: REQ-PROT-001
+    title: End-to-end protection of the controller's frames
+    statement: >-
+      Every frame the controller sends has its DBC length, and every safety-relevant one a rolling
+      counter +1 modulo 16 per message and a correct CRC-8 SAE J1850 over the id and payload.
+    quantity: controller frames with a wrong DLC, counter or CRC
+    kind: max
+    limit: 0
+    unit: frames
+    source: "[dbc] SafetyRelevant; bench/canbus/README.md (end-to-end protection)"
+  - id: REQ-PROT-002
+    title: Cycle times
+    statement: >-
+      Every cyclic message the controller sends keeps its GenMsgCycleTime within the limit
+      (CyclicAndOnChange messages: never later than the limit).
+    quantity: worst interval deviation from the cycle time
+    kind: max
+    limit: 10
+    unit: "%"
+    source: "[dbc] GenMsgCycleTime"
+    noise_floor: "reference on the virtual clock: 0 %; on the wall clock see the README (bus jitter)"
+  - id: REQ-PROT-003
+    title: Values inside the DBC ranges
+    statement: Every signal the controller sends lies inside its DBC range.
+    quantity: controller frames with a value outside its range
+    kind: max
+    limit: 0
+    unit: frames
+    source: "[dbc] signal ranges"
+  - id: REQ-PROT-004
+    title: Every command gets a reply
+    statement: >-
+      Every new Hmi_SessionCommand command is answered by a Controller_CommandReply naming it
+      (accepted, or refused with a reason) within the limit.
+    quantity: time from the command frame to its reply
+    kind: max
+    limit: 20
+    unit: ms
+    source: "[dbc] Controller_CommandReply (on each command)"
+  - id: REQ-PROT-005
+    title: The controller's heartbeat
+    statement: >-
+      The controller sends Controller_Heartbeat every 100 ms and ProtocolVersion every second with
+      the DBC's protocol version, from boot on.
+    quantity: longest gap between Controller_Heartbeat frames
+    kind: max
+    limit: 110
+    unit: ms
+    source: "[dbc] Controller_Heartbeat, ProtocolVersion"
+  - id: REQ-PROT-006
+    title: Controller states and modes are the DBC's
+    statement: >-
+      Controller_State carries only states, modes and fault codes of the DBC's value tables, and
+      a state change only along the session state machine (bench/controller/states.py).
+    quantity: Controller_State frames with an unknown value or an impossible transition
+    kind: max
+    limit: 0
+    unit: frames
+    source: "[dbc] VAL_ tables of Controller_State; [design] the session state machine"
+    # state -> the states it may change to, as seen in Controller_State (every 20 ms)
+    transitions:
+      boot: [idle, estop_latched, fault]
+      idle: [setup, fault, estop_latched]
+      setup: [ready, idle, stopping, fault, estop_latched]
+      ready: [running, setup, fault, estop_latched]
+      running: [stopping, ready, fault, estop_latched]
+      stopping: [ready, fault, estop_latched]
+      fault: [idle, estop_latched]
+      estop_latched: [idle]
