@@ -1,4 +1,4 @@
-"""The requirements file: the shipped one is valid, and a bad one is refused naming file, line, key."""
+"""The requirements file: the shipped one is valid, a bad one is refused naming file, line, key."""
 
 from __future__ import annotations
 
