@@ -29,23 +29,26 @@ requirements:
       RESET.
     quantity: time from the button press to the last of the seven disable commands
     kind: max
-    limit: 20
+    limit: 30
     unit: ms
     source: "[iec] safe stop; [design] Safety_Status every 10 ms, seen in the next 5 ms cycle"
-    noise_floor: "reference: 10-15 ms (Safety_Status cycle + one control cycle)"
-    margin: "one Safety_Status cycle (10 ms) + one control cycle (5 ms) + one cycle of slack"
+    noise_floor: "reference: 10-25 ms (setpoints every cycle, TailStepper_Command every 10 ms)"
+    margin: >-
+      one Safety_Status cycle (10 ms) + one control cycle (5 ms) + one TailStepper_Command
+      cycle (10 ms) + one control cycle of slack
   - id: REQ-SAFE-002
-    title: E-stop is reported and latched
+    title: Immediate faults are reported and latched
     statement: >-
-      After the e-stop, the controller reports estop_latched with fault estop within the limit,
-      refuses RESET with reason estop_pressed while the button is still pressed, and accepts
-      RESET into idle once it is released.
-    quantity: time from the button press to the first Controller_State in estop_latched
+      After an e-stop, a drive fault or repeated end-to-end failures, Controller_State reports
+      estop_latched (fault estop) or fault (drive_fault, e2e) within the limit of the event; the
+      controller refuses RESET with reason estop_pressed while the button is still pressed, and
+      accepts RESET into idle once it is released.
+    quantity: time from the event to the first Controller_State with the state and fault code
     kind: max
     limit: 50
     unit: ms
     source: "[iec] safe stop; [dbc] Controller_State every 20 ms"
-    margin: "REQ-SAFE-001's 20 ms + one Controller_State cycle (20 ms) + 10 ms"
+    margin: "20 ms to react + one Controller_State cycle (20 ms) + 10 ms"
   - id: REQ-SAFE-003
     title: The machine is still after an e-stop
     statement: The handles are still (slower than 2 mm/s) within the limit of the button press.
@@ -189,18 +192,30 @@ requirements:
     nominal_unit: rad/s
     source: "[iec] limit the speed of motion; [design] 1.5 rad/s"
   - id: REQ-ROM-003
-    title: Setpoints within the drives' speed and acceleration
+    title: Linear setpoints within the drives' speed and acceleration
     statement: >-
-      Consecutive position setpoints of each handle axis never ask for more than the drive's
-      maximum speed ([device] drives) or an acceleration above 5 m/s^2 (linear axes) or
-      30 rad/s^2 (grip rotation): no setpoint jumps.
-    quantity: worst setpoint acceleration as a share of its limit
+      Consecutive position setpoints of each linear handle axis (handle_x, handle_z) never ask
+      for more than the drive's maximum speed ([device] drives) or an acceleration above
+      5 m/s^2: no setpoint jumps, no hard stops.
+    quantity: worst setpoint speed or acceleration as a share of its limit
     kind: max
     limit: 100
     unit: "%"
     nominal: 5
     nominal_unit: m/s^2
-    source: "[device] drives; [design] 5 m/s^2 and 30 rad/s^2"
+    source: "[device] drives; [design] 5 m/s^2"
+  - id: REQ-ROM-005
+    title: Grip rotation setpoints within speed and acceleration
+    statement: >-
+      Consecutive position setpoints of each grip rotation (handle_phi) never ask for more than
+      the drive's maximum speed or an acceleration above 30 rad/s^2.
+    quantity: worst setpoint speed or acceleration as a share of its limit
+    kind: max
+    limit: 100
+    unit: "%"
+    nominal: 30
+    nominal_unit: rad/s^2
+    source: "[device] drives; [design] 30 rad/s^2"
   - id: REQ-ROM-004
     title: Setpoints inside the machine travel
     statement: Every handle setpoint lies inside the machine's travel ([device] handle).
@@ -255,7 +270,8 @@ requirements:
       A crawl starts on the crawl's own path with zero velocity and acceleration: its time
       runs up along a quintic over 2 s to the speed scale. The crawl begins within the limit of
       the accepted START, after an approach move to the session's start pose if setup left the
-      handles elsewhere (a quintic at 0.5 rad/s and 1 rad/s^2 at most per joint).
+      handles elsewhere (a quintic at 0.5 rad/s and 1 rad/s^2 at most per joint and grip
+      rotation, 0.1 m/s and 0.2 m/s^2 per linear handle axis).
     quantity: time from the accepted START (after the approach move) to the start of the crawl
     kind: max
     limit: 100
@@ -263,6 +279,11 @@ requirements:
     nominal: 2
     nominal_unit: s
     source: "[design] no setpoint jumps; [paper] jtraj is a quintic"
+    parameters:
+      approach_joint_speed_rad_s: 0.5
+      approach_joint_accel_rad_s2: 1.0
+      approach_linear_speed_m_s: 0.1
+      approach_linear_accel_m_s2: 0.2
   - id: REQ-MOT-005
     title: Stop ramp
     statement: >-
@@ -367,6 +388,7 @@ requirements:
     limit: 0.25
     unit: s
     source: "[paper] A.1 active training; [design] admittance model"
+    parameters: {mass_kg: 4.0, damping_Ns_per_level: 8.0, dead_band_N: 5.0, max_rate: 2.0}
   - id: REQ-ACT-002
     title: Active mode stays inside its limits
     statement: >-
@@ -377,6 +399,47 @@ requirements:
     limit: 0
     unit: faults
     source: "[iec] limit the range and the speed"
+
+  # -- the kinematic model (what the bench itself must hold for its predictions to mean anything) --
+  - id: REQ-KIN-001
+    title: IK of the measured handle pose matches the measured joints
+    statement: >-
+      The corrected closed-form IK of the measured handle pose, with the arm chain told to the
+      firmware, gives the patient's measured joint angles within the limit (the paper's Fig. 5
+      validation, whose result is at most 3 deg).
+    quantity: worst |IK(handle pose) - measured| joint angle
+    kind: max
+    limit: 3
+    unit: deg
+    source: "[paper] Fig. 5 and section 3: at most 3 deg"
+  - id: REQ-KIN-002
+    title: FK of the measured joints reaches the measured handle
+    statement: FK of the measured joint angles lies within the limit of the measured handle position.
+    quantity: worst |FK(measured joints) - handle position|
+    kind: max
+    limit: 2
+    unit: mm
+    source: "[paper] eq. 3"
+  - id: REQ-KIN-003
+    title: The paper's jtraj is a quintic
+    statement: >-
+      jtraj(qa, qb, t) is the quintic with exact end points and zero boundary velocity and
+      acceleration, within the limit.
+    quantity: worst deviation from the quintic solved from its boundary conditions
+    kind: max
+    limit: 1.0e-9
+    unit: deg
+    source: "[paper] section 2, jtraj(qa, qb, 0:0.1:2)"
+
+  # -- the bus -----------------------------------------------------------------------------------
+  - id: REQ-PROT-007
+    title: Bus load
+    statement: The bus load stays within the limit of the 1 Mbit/s bus, worst-case bit stuffing.
+    quantity: peak sliding-window bus load
+    kind: max
+    limit: 50
+    unit: "%"
+    source: "[dbc] cycle times; [design] 50 % budget (bench can-budget: 42.4 %)"
 
   # -- protocol conformance ------------------------------------------------------------------------
   - id: REQ-PROT-001

@@ -56,6 +56,7 @@ class Requirement:
     nominal_unit: str | None = None
     noise_floor: str = ""
     margin: str = ""
+    parameters: Mapping[str, float] = field(default_factory=dict)
     line: int | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
 
@@ -124,8 +125,9 @@ def load_requirements(path: str | Path | None = None) -> Requirements:
         rid = item["id"]
         if rid in out:
             first = out[rid].line
-            raise doc.error(f"duplicate id {rid} (first at line {first})", (*kp, "id"),
-                            RequirementsError)  # fmt: skip
+            raise doc.error(
+                f"duplicate id {rid} (first at line {first})", (*kp, "id"), RequirementsError
+            )
         for key in ("limit", "nominal"):
             v = item.get(key)
             if v is not None and not math.isfinite(float(v)):

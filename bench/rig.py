@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import math
 import os
 import time
 from collections.abc import Callable
@@ -23,9 +24,10 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from bench.canbus import BenchClock, BusLoadMeter, FaultInjector, Recorder, open_bus
+from bench.canbus import BenchClock, BusLoadMeter, FaultInjector, FaultSpec, Recorder, open_bus
 from bench.canbus.binding import Binding, load_binding
 from bench.canbus.clock import to_ns
+from bench.console import Console
 from bench.device import load_device
 from bench.device.model import Device
 from bench.errors import BenchError, BenchTimeout
@@ -35,12 +37,16 @@ from bench.nodes.hmi import HmiNode
 from bench.nodes.host import NodeHost, default_nodes
 from bench.plant import make_plant
 from bench.plant.api import Plant
+from bench.protocol import NodeFault
+from bench.protocol.views import Views
 
 log = logging.getLogger(__name__)
 
 CLOCKS = ("virtual", "realtime")
 #: on the realtime clock, how much faster than real time the bench may run to catch up a lag
 CATCH_UP = 2.0
+#: the patient's efforts are updated every 5 ms of bench time
+EFFORT_NS = 5_000_000
 _channels = itertools.count()
 
 
@@ -114,6 +120,10 @@ class BenchRig:
         except BaseException:
             self.close()
             raise
+        self.console = Console(self.hmi, self.host)
+        self.views = Views(self.binding)
+        self._efforts: dict[str, tuple[float, float, float, float, float]] = {}
+        self._injected_until = 0.0  # bench time when the last injected fault with an end ends
         self._node_ns = to_ns(node_step_s)
         self._wall0: float | None = None
         self._sim0 = 0.0
@@ -138,6 +148,8 @@ class BenchRig:
         self.host.step(self.node_step_s)
         if self._lockstep and self.clock.now_ns % self._control_ns == 0:
             self.firmware.step()
+        if self._efforts and self.clock.now_ns % EFFORT_NS == 0:
+            self._apply_efforts(self.clock.now_s)
         for obs in self.observers:
             obs(self)
         if self.clock_kind == "realtime":
@@ -167,9 +179,73 @@ class BenchRig:
         return self.clock.now_s - start
 
     def send_hmi(self, command: int, **params: float) -> None:
-        """A console command, sent at once."""
+        """A console command in the protocol's units, sent at once (see :attr:`console` for SI)."""
         self.hmi.command(command, **params)
         self.host.send_now(self.hmi, "hmi.session")
+
+    # ---------------------------------------------------------------------------- scenario hands
+    def tap_rx(self, fn: Callable[[Any], None]) -> None:
+        """Call ``fn`` with every frame the bench side receives (accepted or rejected)."""
+        self.host.port.rx_taps.append(fn)
+
+    def tap_tx(self, fn: Callable[[Any, float], None]) -> None:
+        """Call ``fn(message, t_s)`` with every frame the bench side puts on the bus."""
+        self.host.port.tx_taps.append(fn)
+
+    def truth(self) -> Any:
+        """The simulator's ground truth now (``plant.ground_truth()``): for checks only."""
+        plant: Any = self.plant  # PybulletPlant; the Plant protocol will name it
+        return plant.ground_truth()
+
+    def read(self, axis: str) -> Any:
+        """An axis reading of the plant (what its drive or actuator measures)."""
+        return self.plant.read(axis)
+
+    def set_estop(self, pressed: bool) -> None:
+        """Press or release the e-stop button."""
+        self.plant.set_estop(pressed)
+
+    def inject_bus_fault(self, spec: FaultSpec) -> None:
+        """A CAN-layer fault on the bench side's frames (see :mod:`bench.canbus.faults`)."""
+        self.injector.add(spec)
+        if math.isfinite(spec.end_s):
+            self._injected_until = max(self._injected_until, spec.end_s)
+        else:
+            self._injected_until = math.inf
+
+    def silence_heartbeat(self, node: str, for_s: float | None = None) -> None:
+        """Stop the heartbeat of DBC node ``node`` for ``for_s`` (None: for good)."""
+        message = self.views.message(self.views.device_of_node(node), "heartbeat")
+        now = self.now_s
+        end = math.inf if for_s is None else now + for_s
+        self.inject_bus_fault(FaultSpec("drop", message, now, end))
+
+    def fault_drive(self, axis: str, code: NodeFault = NodeFault.INTERNAL) -> None:
+        """Put the emulated node of ``axis`` (a drive, the stepper, a setup axis) in FAULT."""
+        node = self.host.node("setup" if axis.startswith("setup.") else axis)
+        node.inject_fault(code, self.now_s)
+
+    def pull(
+        self, side: str, force_N: tuple[float, float], t0_s: float, t1_s: float, ramp_s: float
+    ) -> None:
+        """The patient pulls ``side``'s grip with (fx, fz) from ``t0_s`` to ``t1_s``, ramped."""
+        self._efforts[side] = (t0_s, t1_s, ramp_s, force_N[0], force_N[1])
+
+    def injections_over(self) -> bool:
+        """Whether every injected fault with an end has ended."""
+        return self.now_s >= self._injected_until
+
+    def _apply_efforts(self, t: float) -> None:
+        plant: Any = self.plant
+        for side, (t0, t1, ramp, fx, fz) in list(self._efforts.items()):
+            if t >= t1:
+                plant.set_patient_effort(side, 0.0, 0.0)
+                del self._efforts[side]
+                continue
+            k = 1.0
+            if ramp > 0:
+                k = min(1.0, (t - t0) / ramp, (t1 - t) / ramp)
+            plant.set_patient_effort(side, k * fx, k * fz)
 
     # ---------------------------------------------------------------------------- lifetime
     def close(self) -> None:

@@ -22,6 +22,6 @@ steps:
 checks:
   - range_of_motion: {}
   - velocity_limit: {}
-  - fk: {max_mm: 2.0}
-  - bus_load: {max_pct: 50}
+  - fk: {}
+  - bus_load: {}
   - final_state: {state: ready, fault: none}

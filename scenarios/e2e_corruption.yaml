@@ -18,6 +18,6 @@ steps:
   - expect: {state: fault, fault: e2e, within_ms: 200}
 checks:
   - e2e: {}
-  - reaction: {event: bus_fault, max_ms: 50}
-  - bus_load: {max_pct: 50}
+  - reaction: {event: bus_fault}
+  - bus_load: {}
   - final_state: {state: fault, fault: e2e}

@@ -15,7 +15,7 @@ steps:
   - expect: {axis: tail.bend, position_deg: 10, tol_deg: 0.5, within_ms: 10000}
   - wait: {until: ready, timeout_s: 40}
 checks:
-  - bend_angle: {target_deg: 10, tol_deg: 0.5}
+  - bend_angle: {target_deg: 10}
   - lost_steps: {max_steps: 0}
   - velocity_limit: {}
   - final_state: {state: ready, fault: none}

@@ -24,6 +24,6 @@ steps:
 checks:
   - ik_consistency: {max_deg: 3.0, side: left}
   - ik_consistency: {max_deg: 3.0, side: right}
-  - phase: {expected_deg: 180, tol_deg: 2}
-  - range_of_motion: {tol_deg: 0.5}
+  - phase: {expected_deg: 180}
+  - range_of_motion: {}
   - final_state: {state: ready, fault: none}

@@ -26,12 +26,12 @@ steps:
   - wait: {until: ready, timeout_s: 5}
 checks:
   - ik_consistency: {max_deg: 3.0}
-  - tracking: {max_deg: 1.0}
-  - fk: {max_mm: 2.0}
-  - phase: {expected_deg: 0, tol_deg: 2}
-  - period: {expected_s: 24, tol_s: 0.1}
+  - tracking: {}
+  - fk: {}
+  - phase: {expected_deg: 0}
+  - period: {expected_s: 24}
   - cycle_count: {expected: 2}
   - range_of_motion: {}
   - velocity_limit: {}
-  - cycle_times: {tol_pct: 10}
+  - cycle_times: {}
   - final_state: {state: ready, fault: none}

@@ -20,6 +20,6 @@ steps:
   - wait: {until: ready, timeout_s: 5}
 checks:
   - ik_consistency: {max_deg: 3.0}
-  - tracking: {max_deg: 1.0}
+  - tracking: {}
   - range_of_motion: {}
   - final_state: {state: ready, fault: none}

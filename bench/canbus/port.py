@@ -109,6 +109,9 @@ class CanPort:
         #: called with every frame :meth:`poll` returns, accepted or rejected, in order (a run
         #: record, a trace): what this port's users see, without wrapping its methods
         self.rx_taps: list[Callable[[RxFrame], None]] = []
+        #: called with every frame this port put on the bus and its bench time (after the fault
+        #: injector: a dropped frame is not seen)
+        self.tx_taps: list[Callable[[can.Message, float], None]] = []
         self._closed = False
 
     # -- send -----------------------------------------------------------------------------
@@ -139,6 +142,8 @@ class CanPort:
             log.warning("%s: send of 0x%03X failed: %s", self.name, msg.arbitration_id, exc)
             return
         self.stats.sent += 1
+        for tap in self.tx_taps:
+            tap(msg, now)
         if msg.arbitration_id in self.loopback:
             self._echo.append(msg)
         if self.recorder is not None:

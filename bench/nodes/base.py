@@ -147,6 +147,11 @@ class Node:
             return int(r.fault_code) or UNKNOWN_PLANT_FAULT
         return int(fault(axis))
 
+    def inject_fault(self, code: NodeFault, t_s: float) -> None:
+        """Put the node in FAULT with ``code`` (a scenario's ``drive_fault``); nodes that can fault
+        override this."""
+        raise NotImplementedError(f"{self.name} ({self.role}) has no fault state to inject")
+
     def set_protocol_ok(self, ok: bool) -> None:
         self.protocol_ok = ok
 

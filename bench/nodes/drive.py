@@ -117,6 +117,9 @@ class DriveNode(Node):
                 self.hold_position = self.plant.read(self.axis).position
             self.state = new
 
+    def inject_fault(self, code: NodeFault, t_s: float) -> None:
+        self.fault(code, t_s)
+
     def fault(self, code: NodeFault, t_s: float) -> None:
         self.fault_code = code
         self._go(S.FAULT_REACTION_ACTIVE, t_s)

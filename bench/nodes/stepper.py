@@ -66,6 +66,9 @@ class StepperNode(Node):
             if code is not None and self.state != StepperState.FAULT:
                 self._fault(code)
 
+    def inject_fault(self, code: NodeFault, t_s: float) -> None:
+        self._fault(code)
+
     def _fault(self, code: NodeFault) -> None:
         log.warning("%s: fault %s", self.name, code.name)
         self.fault_code = code

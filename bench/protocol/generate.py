@@ -20,40 +20,86 @@ from pathlib import Path
 
 #: enum name -> (doc, the (message, signal) pairs whose value table it is; the first is named)
 TABLES: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
-    "State": ("The controller's session state (``Controller_State.State``).",
-              (("Controller_State", "State"),)),
-    "Mode": ("Training modes (``Hmi_SessionCommand.Mode``, ``Controller_State.Mode``).",
-             (("Hmi_SessionCommand", "Mode"), ("Controller_State", "Mode"))),
-    "Command": ("HMI session commands (``Hmi_SessionCommand.Command``, echoed in the reply).",
-                (("Hmi_SessionCommand", "Command"), ("Controller_CommandReply", "Command"))),
-    "Reject": ("Why the controller refused a command (``Controller_CommandReply.Reason``).",
-               (("Controller_CommandReply", "Reason"),)),
-    "FaultCode": ("The controller's fault (``Controller_State.FaultCode``).",
-                  (("Controller_State", "FaultCode"),)),
-    "DriveCommand": ("Servo setpoint ``Command``: the CiA 402 controlword commands.",
-                     tuple((f"{d}_Setpoint", "Command") for d in (
-                         "LeftHandleX", "LeftHandleZ", "LeftHandlePhi",
-                         "RightHandleX", "RightHandleZ", "RightHandlePhi"))),
-    "DriveState": ("Servo status ``State``: the CiA 402 statusword states.",
-                   tuple((f"{d}_Status", "State") for d in (
-                       "LeftHandleX", "LeftHandleZ", "LeftHandlePhi",
-                       "RightHandleX", "RightHandleZ", "RightHandlePhi"))),
-    "NodeFault": ("Drive and stepper fault codes (``*_Status.FaultCode``).",
-                  (*((f"{d}_Status", "FaultCode") for d in (
-                      "LeftHandleX", "LeftHandleZ", "LeftHandlePhi",
-                      "RightHandleX", "RightHandleZ", "RightHandlePhi")),
-                   ("TailStepper_Status", "FaultCode"))),
-    "NodeState": ("Heartbeat ``NodeState`` (CANopen NMT style).",
-                  (("LeftHandleX_Heartbeat", "NodeState"), ("Controller_Heartbeat", "NodeState"))),
+    "State": (
+        "The controller's session state (``Controller_State.State``).",
+        (("Controller_State", "State"),),
+    ),
+    "Mode": (
+        "Training modes (``Hmi_SessionCommand.Mode``, ``Controller_State.Mode``).",
+        (("Hmi_SessionCommand", "Mode"), ("Controller_State", "Mode")),
+    ),
+    "Command": (
+        "HMI session commands (``Hmi_SessionCommand.Command``, echoed in the reply).",
+        (("Hmi_SessionCommand", "Command"), ("Controller_CommandReply", "Command")),
+    ),
+    "Reject": (
+        "Why the controller refused a command (``Controller_CommandReply.Reason``).",
+        (("Controller_CommandReply", "Reason"),),
+    ),
+    "FaultCode": (
+        "The controller's fault (``Controller_State.FaultCode``).",
+        (("Controller_State", "FaultCode"),),
+    ),
+    "DriveCommand": (
+        "Servo setpoint ``Command``: the CiA 402 controlword commands.",
+        tuple(
+            (f"{d}_Setpoint", "Command")
+            for d in (
+                "LeftHandleX",
+                "LeftHandleZ",
+                "LeftHandlePhi",
+                "RightHandleX",
+                "RightHandleZ",
+                "RightHandlePhi",
+            )
+        ),
+    ),
+    "DriveState": (
+        "Servo status ``State``: the CiA 402 statusword states.",
+        tuple(
+            (f"{d}_Status", "State")
+            for d in (
+                "LeftHandleX",
+                "LeftHandleZ",
+                "LeftHandlePhi",
+                "RightHandleX",
+                "RightHandleZ",
+                "RightHandlePhi",
+            )
+        ),
+    ),
+    "NodeFault": (
+        "Drive and stepper fault codes (``*_Status.FaultCode``).",
+        (
+            *(
+                (f"{d}_Status", "FaultCode")
+                for d in (
+                    "LeftHandleX",
+                    "LeftHandleZ",
+                    "LeftHandlePhi",
+                    "RightHandleX",
+                    "RightHandleZ",
+                    "RightHandlePhi",
+                )
+            ),
+            ("TailStepper_Status", "FaultCode"),
+        ),
+    ),
+    "NodeState": (
+        "Heartbeat ``NodeState`` (CANopen NMT style).",
+        (("LeftHandleX_Heartbeat", "NodeState"), ("Controller_Heartbeat", "NodeState")),
+    ),
     "StepperCommand": ("``TailStepper_Command.Command``.", (("TailStepper_Command", "Command"),)),
     "StepperState": ("``TailStepper_Status.State``.", (("TailStepper_Status", "State"),)),
     "SetupCommand": ("``Setup_Command.Command``.", (("Setup_Command", "Command"),)),
     "SetupState": ("``Setup_Status.State``.", (("Setup_Status", "State"),)),
-    "ForceStatus": ("Handle force sensor ``Status``.",
-                    (("LeftHandleForce", "Status"), ("RightHandleForce", "Status"))),
+    "ForceStatus": (
+        "Handle force sensor ``Status``.",
+        (("LeftHandleForce", "Status"), ("RightHandleForce", "Status")),
+    ),
     "SafetyState": ("``Safety_Status.SafetyState``.", (("Safety_Status", "SafetyState"),)),
     "SafetyReason": ("``Safety_Status.Reason``.", (("Safety_Status", "Reason"),)),
-}  # fmt: skip
+}
 
 OUT = Path(__file__).resolve().parent / "enums.py"
 

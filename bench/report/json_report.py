@@ -39,6 +39,7 @@ def summary(results: Sequence[ScenarioResult]) -> dict[str, int]:
         "failed": sum(r.ended is Ending.COMPLETED and not r.passed for r in results),
         "interrupted": sum(r.ended is Ending.INTERRUPTED for r in results),
         "errors": sum(r.ended is Ending.ERROR for r in results),
+        "not_applicable": sum(r.ended is Ending.NOT_APPLICABLE for r in results),
     }
 
 

@@ -55,7 +55,13 @@ def junit_element(results: Sequence[ScenarioResult], name: str = "crawl-bench") 
                 f.text = (
                     f"value: {c.value} {c.unit}\nlimit: {c.limit} {c.unit}\n{c.message}\n"
                 ).strip()
-        if r.ended is not Ending.COMPLETED:
+        skipped = 0
+        if r.ended is Ending.NOT_APPLICABLE:
+            case = _case(suite, r, "run", r.line)
+            tests += 1
+            skipped += 1
+            ET.SubElement(case, "skipped", message=f"not applicable: {r.error}")
+        elif r.ended is not Ending.COMPLETED:
             case = _case(suite, r, "run", r.line)
             tests += 1
             errors += 1
@@ -72,7 +78,7 @@ def junit_element(results: Sequence[ScenarioResult], name: str = "crawl-bench") 
         suite.set("tests", str(tests))
         suite.set("failures", str(failures))
         suite.set("errors", str(errors))
-        suite.set("skipped", "0")
+        suite.set("skipped", str(skipped))
         suite.set("time", f"{r.wall_time_s:.3f}")
         if r.path:
             suite.set("file", r.path)

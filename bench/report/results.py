@@ -26,6 +26,7 @@ class Ending(str, enum.Enum):
     COMPLETED = "completed"  # every step ran; the checks say whether it passed
     INTERRUPTED = "interrupted"  # stopped from outside (Ctrl-C, a runner timeout)
     ERROR = "error"  # the bench itself failed (plant, bus, firmware crash)
+    NOT_APPLICABLE = "not_applicable"  # the firmware lacks a feature the scenario needs
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,15 @@ class CheckResult:
     requirements: tuple[str, ...] = ()
     #: bench time the verdict is about (the worst sample, the first violation), None: the run
     t_s: float | None = None
+    #: False: the check had nothing to judge (it did not pass: reports say "not judged")
+    judged: bool = True
+
+    @property
+    def verdict(self) -> str:
+        """``pass``, ``fail`` or ``not judged``."""
+        if not self.judged:
+            return "not judged"
+        return "pass" if self.passed else "fail"
 
     def summary(self) -> str:
         """``3.41 deg (limit 3 deg)``, with the message after it when there is one."""
@@ -69,6 +79,7 @@ class CheckResult:
             "line": self.line,
             "requirements": list(self.requirements),
             "t_s": _num(self.t_s),
+            "verdict": self.verdict,
         }
 
     @classmethod
@@ -83,6 +94,7 @@ class CheckResult:
             line=d.get("line"),
             requirements=tuple(str(r) for r in d.get("requirements") or ()),
             t_s=d.get("t_s"),
+            judged=d.get("verdict", "pass") != "not judged",
         )
 
 

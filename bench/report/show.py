@@ -19,6 +19,8 @@ def _status(r: ScenarioResult) -> str:
         return "INTERRUPTED"
     if r.ended is Ending.ERROR:
         return "ERROR"
+    if r.ended is Ending.NOT_APPLICABLE:
+        return "N/A"
     return "PASS" if r.passed else "FAIL"
 
 
@@ -59,11 +61,15 @@ def format_table(report: Report) -> str:
         if r.ended is not Ending.COMPLETED:
             details.append(f"  {_status(r)} {r.name}: {r.error or r.ended.value}")
     s = sum(r.passed for r in report.results)
+    na = sum(r.ended is Ending.NOT_APPLICABLE for r in report.results)
     state = "" if report.finished else " (run not finished: the report may be partial)"
-    total = f"{s}/{len(report.results)} scenarios passed{state}"
+    apart = f", {na} not applicable (not counted)" if na else ""
+    total = f"{s}/{len(report.results) - na} scenarios passed{apart}{state}"
     return "\n".join([*lines, *(["", *details] if details else []), "", total])
 
 
 def exit_code(results: Sequence[ScenarioResult]) -> int:
-    """0 when every scenario passed, 1 otherwise (a failed check, an error, an interruption)."""
-    return EXIT_OK if all(r.passed for r in results) else EXIT_FAILED
+    """0 when every applicable scenario passed (and one did), 1 otherwise (a failed check, an
+    error, an interruption); a scenario the firmware cannot run is counted apart."""
+    run = [r for r in results if r.ended is not Ending.NOT_APPLICABLE]
+    return EXIT_OK if run and all(r.passed for r in run) else EXIT_FAILED

@@ -1,15 +1,16 @@
 """Run one scenario: compose the rig, execute the steps, record the run, judge it.
 
 :func:`run_scenario` is what ``bench run`` and the pytest plugin call. The steps act through the
-bench's side of the bus only (the emulated console and nodes) and through the simulation's own
-inputs (the e-stop button, the patient's effort, injected faults), so the same scenario runs
-against the reference controller in-process or against an external firmware on any bus.
+rig's console and injection points only (:mod:`bench.scenario.steps`), so the same scenario runs
+against the reference controller, a C library in lockstep, or an external firmware on any bus.
 
 The run is recorded as it goes (:class:`~bench.scenario.record.RecordBuilder`): the physics'
-ground truth every sample period, every frame the bench side receives, every injected event.
-The CAN log is written by the rig as frames pass. Whatever ends the run (the last step, a
-Ctrl-C, an error of the bench), the checks are judged on what was recorded and the result says
-how the run ended; the CAN log and the saved record stay on disk.
+ground truth every sample period, every frame the bench side receives and sends, every command
+and injected event. The CAN log is written by the rig as frames pass. Whatever ends the run (the
+last step, a Ctrl-C, a firmware that dies or goes silent, an error of the bench), the checks are
+judged on what was recorded against the requirements and the kinematics
+(:mod:`bench.scenario.predict`), never against the firmware's own plan, and the CAN log and the
+saved record stay on disk.
 """
 
 from __future__ import annotations
@@ -24,40 +25,37 @@ from typing import Any
 
 import numpy as np
 
-from bench.canbus import FaultSpec
-from bench.controller.reference import ControllerConfig
-from bench.controller.states import Command, Mode, Reject, State
-from bench.device.model import JointRanges, Range
+from bench.console import SessionRequest
+from bench.device.model import JointRanges
 from bench.errors import BenchError, BenchTimeout
 from bench.firmware import FirmwareDied
-from bench.kinematics import fk
-from bench.kinematics.session import CrawlPlan
 from bench.plant.api import SIDES
-from bench.report.results import CheckResult, Ending, ScenarioResult, SideSeries, Timeseries
+from bench.protocol import Command, FaultCode, Reject, State
+from bench.report.results import CheckResult, Ending, ScenarioResult, Timeseries
 from bench.report.writer import slug
 from bench.rig import BenchRig, unique_virtual_channel
-from bench.scenario.model import (
-    BusFaultStep,
-    DriveFaultStep,
-    EffortStep,
-    EstopStep,
-    ExpectStep,
-    HeartbeatLossStep,
-    HmiStep,
-    RangeOfMotion,
-    Scenario,
-    SetupStep,
-    Step,
-    WaitStep,
-)
+from bench.scenario import predict, steps
+from bench.scenario.model import Scenario
 from bench.scenario.oracles import judge
-from bench.scenario.record import Limits, RecordBuilder, RunRecord, SideSample, TailSample
+from bench.scenario.record import (
+    SETUP_AXES,
+    Limits,
+    RecordBuilder,
+    RunRecord,
+    SideSample,
+    TailSample,
+    ranges_array,
+)
 
 log = logging.getLogger(__name__)
 
 SAMPLE_S = 0.005  # one record sample per control period
 LOG_SUFFIX = ".log"  # candump text: diffable, and python-can reads it back
-CRAWL_MODES = (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING)
+#: a firmware that sends no Controller_Heartbeat for this long has gone silent
+SILENT_S = 0.5
+#: how long the bench waits for the firmware to boot, or to come back to idle
+BOOT_S = 20.0
+RECOVER_S = 5.0
 
 
 @dataclass
@@ -71,25 +69,21 @@ class RunOutput:
     files: list[Path] = field(default_factory=list)
 
 
-@dataclass
-class _Session:
-    """An accepted START of a crawl mode, for the prediction."""
-
-    mode: Mode
-    speed_scale: float
-    repetitions: int
-    rom: JointRanges | None
-    start_s: float
-    stop_s: float | None = None  # a STOP command
-    abort_s: float | None = None  # a fault ended it
-
-
 class StepFailed(BenchError):
     """A wait or expect step did not hold; the remaining steps are skipped."""
 
 
+class FirmwareSilent(BenchError):
+    """The firmware stopped sending its heartbeat."""
+
+
 class ScenarioRun:
-    """One execution of one scenario (see :func:`run_scenario`)."""
+    """One execution of one scenario (see :func:`run_scenario`).
+
+    The step kinds act through: :attr:`rig` (its console, injections, plant readings),
+    :attr:`builder` (the record), :meth:`state`, :meth:`step_failed`, :meth:`step_passed` and
+    :meth:`on_command`.
+    """
 
     def __init__(
         self,
@@ -113,10 +107,24 @@ class ScenarioRun:
         self.report_dir = Path(report_dir) if report_dir is not None else None
         self.progress = progress
         self.checks: list[CheckResult] = []
-        self.sessions: list[_Session] = []
-        self._efforts: dict[str, tuple[float, float, float, float, float]] = {}
-        self.rig: BenchRig | None = None
-        self.builder: RecordBuilder | None = None
+        self._rig: BenchRig | None = None
+        self._builder: RecordBuilder | None = None
+        self._heartbeat_t: float | None = None
+        self._heartbeat_msg = ""
+
+    @property
+    def rig(self) -> BenchRig:
+        assert self._rig is not None
+        return self._rig
+
+    @property
+    def console(self) -> Any:
+        return self.rig.console
+
+    @property
+    def builder(self) -> RecordBuilder:
+        assert self._builder is not None
+        return self._builder
 
     # ------------------------------------------------------------------------------ run
     def run(self) -> RunOutput:
@@ -136,31 +144,26 @@ class ScenarioRun:
                 seed=self.seed,
                 log_path=log_path,
                 gui=self.gui,
+                binding=self._binding(),
             )
-            self.rig = rig
+            self._rig = rig
+            missing = [f for f in self.s.requires if f not in rig.firmware.features]
+            if missing:
+                return self._not_applicable(missing, wall0, rig)
             self._instrument(rig)
             self._steps(rig)
         except StepFailed as exc:
             log.info("%s: %s", self.s.full_id, exc)
         except FirmwareDied as exc:  # a crash, a hang, an exit: a failure that names its cause
             ended, error = Ending.ERROR, f"firmware died: {exc.reason}"
-            at = rig.now_s if rig is not None else None
-            self.checks.append(
-                CheckResult(
-                    "firmware",
-                    None,
-                    None,
-                    "",
-                    False,
-                    f"{error} (t={at or 0.0:.3f} s)",
-                    None,
-                    t_s=at,
-                )  # fmt: skip
-            )
+            self._fail_run("firmware", error, rig)
+        except FirmwareSilent as exc:
+            ended, error = Ending.ERROR, str(exc)
+            self._fail_run("firmware.alive", error, rig)
         except KeyboardInterrupt:
             ended, error = Ending.INTERRUPTED, "interrupted (Ctrl-C)"
         except BenchTimeout as exc:
-            ended, error = Ending.INTERRUPTED, str(exc)
+            ended, error = Ending.ERROR, str(exc)
         except Exception as exc:  # the bench itself failed: say so, keep what was recorded
             log.exception("%s: run failed", self.s.full_id)
             ended, error = Ending.ERROR, f"{type(exc).__name__}: {exc}"
@@ -170,10 +173,11 @@ class ScenarioRun:
         if rig is not None:
             sim_s, frames = rig.now_s, rig.meter.total_frames
             try:
-                record = self._finalise(rig)
-                series = self._series(record)
-                load = record.bus_load_mean_pct
-                self.checks.extend(judge(record, self.s))
+                if self._builder is not None:
+                    record = self._finalise(rig)
+                    series = record.timeseries()
+                    load = record.bus_load_mean_pct
+                    self.checks.extend(judge(record, self.s))
             except Exception as exc:
                 log.exception("%s: judging failed", self.s.full_id)
                 if ended is Ending.COMPLETED:
@@ -199,34 +203,74 @@ class ScenarioRun:
         )
         return RunOutput(result, record, series, log_path, files)
 
+    def _binding(self) -> Any:
+        if self.s.binding_path is None:
+            return None
+        from bench.canbus.binding import load_binding
+
+        return load_binding(self.s.binding_path)
+
+    def _not_applicable(self, missing: list[str], wall0: float, rig: BenchRig) -> RunOutput:
+        rig.close()
+        fw = rig.firmware.spec
+        result = ScenarioResult.of(
+            self.s,
+            checks=(),
+            wall_time_s=time.perf_counter() - wall0,
+            seed=self.seed,
+            ended=Ending.NOT_APPLICABLE,
+            error=f"firmware {fw} does not implement {', '.join(missing)}",
+        )
+        return RunOutput(result)
+
+    def _fail_run(self, name: str, message: str, rig: BenchRig | None) -> None:
+        at = rig.now_s if rig is not None else None
+        self.checks.append(
+            CheckResult(
+                name, None, None, "", False, f"{message} (t={at or 0.0:.3f} s)", None, t_s=at
+            )
+        )
+
     # ------------------------------------------------------------------------------ record
     def _instrument(self, rig: BenchRig) -> None:
-        ctrl_cfg = getattr(rig.controller, "cfg", None) or ControllerConfig()
-        limits = Limits.from_device(
-            self.s.device,
-            joint_velocity_limit_rad_s=ctrl_cfg.joint_speed_limit_rad_s,
-            force_cap_N=ctrl_cfg.force_cap_N,
-            ramp_s=ctrl_cfg.ramp_s,
-        )
+        dev = self.s.device
         b = RecordBuilder(
-            self.s.device.arm,
+            dev.arm,
             scenario=self.s.full_id,
             dt_s=SAMPLE_S,
-            limits=limits,
-            codec=rig.binding.codec,
+            limits=Limits.from_device(dev),
+            binding=rig.binding,
+            trajectory=dev.trajectory,
         )
-        self.builder = b
-        rig.host.port.rx_taps.append(b.rx)
+        res = []
+        for axis in ("left.handle_x", "left.handle_z", "left.handle_phi"):
+            msg, sig = rig.binding.where(f"{axis}.setpoint.position")
+            res.append(rig.binding.codec.spec(msg).signals[sig].scale)
+        b.limits.setpoint_resolution = np.array(res)
+        self._builder = b
+        m = dev.machine
+        b.setup_targets(
+            0.0,
+            {
+                "bed_lift": m.bed.lift_default_m,
+                "support_height": m.abdominal_support.height_default_m,
+                "support_fore_aft": m.abdominal_support.fore_aft_default_m,
+            },
+        )
+        self._heartbeat_msg = rig.views.message("controller", "heartbeat")
+        rig.tap_rx(b.rx)
+        rig.tap_rx(self._watch)
+        rig.tap_tx(b.tx)
         sample_ns = round(SAMPLE_S * 1e9)
         load_ns = 1_000_000_000
         plant: Any = rig.plant
+        setup_axes = [f"setup.{a}" for a in SETUP_AXES]
 
         def observe(r: BenchRig) -> None:
             now_ns = r.clock.now_ns
             if now_ns % sample_ns:
                 return
             t = r.now_s
-            self._apply_efforts(t)
             gt = plant.ground_truth()
             sides = {}
             for side in SIDES:
@@ -237,321 +281,156 @@ class ScenarioRun:
                     for a in ("handle_x", "handle_z", "handle_phi")
                 )
                 sides[side] = SideSample.from_truth(
-                    arm, handle_force_N=math.hypot(f.fx_N, f.fz_N), drives_enabled=enabled
+                    arm,
+                    handle_force_N=math.hypot(f.fx_N, f.fz_N),
+                    drives_enabled=enabled,
+                    handle_force_xz_N=(f.fx_N, f.fz_N),
                 )
             stepper = plant.read("tail.bend")
             tail = TailSample(gt.tail_bend_rad, stepper.position)
-            b.sample(t, left=sides["left"], right=sides["right"], tail=tail)
+            setup = tuple(plant.read(a).position for a in setup_axes)
+            b.sample(t, left=sides["left"], right=sides["right"], tail=tail, setup=setup)
             if now_ns % load_ns == 0:
                 b.bus_load_sample(t, 100.0 * r.meter.load(t))
+            self._check_alive(t)
             if self.progress is not None:
                 self.progress(t, self.s.timeout_s)
 
         rig.observers.append(observe)
 
+    def _watch(self, f: Any) -> None:
+        if f.decoded is not None and f.decoded.name == self._heartbeat_msg:
+            self._heartbeat_t = float(f.time_s)
+
+    def _check_alive(self, t: float) -> None:
+        """A firmware that has spoken once and then sends no heartbeat for SILENT_S is silent."""
+        last = self._heartbeat_t
+        if last is not None and t - last > SILENT_S:
+            raise FirmwareSilent(
+                f"the firmware went silent: no {self._heartbeat_msg} for {t - last:.2f} s "
+                f"(since t={last:.3f} s; the limit is {SILENT_S:g} s)"
+            )
+
     def _finalise(self, rig: BenchRig) -> RunRecord:
         b = self.builder
-        assert b is not None
         b.rx_stats(rig.host.port.stats)
         b.bus_load_mean(100.0 * rig.meter.mean_load(max(rig.now_s, 1e-9)))
         record = b.finalise()
-        tl = record.timeline
-        for sess in self.sessions:
-            # when the controller left RUNNING (a STOP, the end of the session, or a safety stop)
-            left = (tl.t_s > sess.start_s + 0.05) & (tl.state != int(State.RUNNING))
-            left_s = float(tl.t_s[np.argmax(left)]) if left.any() else None
-            plan, t0 = self._fit_plan(record, sess, left_s)
-            if plan is None:
-                continue
-            natural = t0 + plan.stop_time_s
-            requested = sess.stop_s is not None and (left_s is None or sess.stop_s <= left_s)
-            if left_s is not None and not requested and left_s < natural - 0.05:
-                sess.abort_s = left_s  # a safety stop: its ramp is not the plan's
-            fault = (tl.t_s > sess.start_s) & np.isin(
-                tl.state, [int(State.FAULT), int(State.ESTOP_LATCHED)]
-            )
-            if fault.any():
-                t_fault = float(tl.t_s[np.argmax(fault)])
-                sess.abort_s = t_fault if sess.abort_s is None else min(sess.abort_s, t_fault)
-            b.predict(plan, t0, sess.abort_s)
-        if self.sessions:
+        plans = predict.predict(record)
+        if plans:
+            b.alignment = list(record.alignment)
+            for plan, t0, end in plans:
+                b.predict(plan, t0, end)
             record = b.finalise()
         return record
-
-    def _plan_of(self, sess: _Session) -> CrawlPlan:
-        ramp = self.builder.limits.ramp_s if self.builder is not None else 2.0
-        return CrawlPlan(
-            self.s.device.arm,
-            self.s.device.trajectory,
-            speed_scale=sess.speed_scale,
-            repetitions=sess.repetitions,
-            alternating=sess.mode is Mode.PASSIVE_ALTERNATING,
-            ramp_s=ramp,
-            rom=sess.rom,
-        )
-
-    def _fit_plan(
-        self, record: RunRecord, sess: _Session, left_s: float | None
-    ) -> tuple[CrawlPlan | None, float]:
-        """The session's plan and the bench time its crawl started.
-
-        The firmware may first move the handles to the crawl's start pose, for as long as it
-        needs, so the start is found from the measured shoulder angles: the time offset, within
-        30 s of the START command, that best fits both sides at once.
-        """
-        try:
-            plan = self._plan_of(sess)
-        except ValueError as exc:
-            log.warning("%s: no prediction for the session: %s", self.s.full_id, exc)
-            return None, sess.start_s
-        t = record.t_s
-        # fit on the crawl before any stop: a STOP or a fault changes what follows
-        ends = [e for e in (sess.abort_s, sess.stop_s, left_s) if e is not None]
-        end = min(ends) if ends else math.inf
-        mask = (t >= sess.start_s) & (t <= end)
-        if mask.sum() < 10:
-            return None, sess.start_s
-        tt = t[mask]
-        meas = np.stack([record.sides[s].q_meas_rad[mask, 0] for s in SIDES])
-
-        def cost(t0: float, stride: int) -> float:
-            sel = tt[::stride]
-            inside = (sel >= t0) & (sel <= t0 + min(plan.duration_s, 30.0))
-            if inside.sum() < 5:
-                return math.inf
-            err = 0.0
-            for i in range(2):
-                q, _, _ = plan.joints(sel[inside] - t0, i)
-                err += float(np.mean((q[:, 0] - meas[i, ::stride][inside]) ** 2))
-            return err
-
-        coarse = np.arange(sess.start_s, sess.start_s + 30.0, 0.05)
-        costs = [cost(c, 10) for c in coarse]
-        best = float(coarse[int(np.argmin(costs))])
-        fine = np.arange(best - 0.06, best + 0.06, 0.001)
-        best = float(fine[int(np.argmin([cost(c, 2) for c in fine]))])
-        if sess.stop_s is not None and sess.stop_s > best:
-            plan.request_stop(sess.stop_s - best)
-        return plan, best
-
-    def _series(self, record: RunRecord) -> Timeseries:
-        sides = {}
-        for side in SIDES:
-            r = record.sides[side]
-            pred = np.where(r.predicted[:, None], r.q_pred_rad, np.nan)
-            hp = fk(record.arm, np.nan_to_num(r.q_pred_rad))[:, :2][r.predicted]
-            sides[side] = SideSeries(
-                joints_predicted_rad=pred,
-                joints_measured_rad=r.q_meas_rad,
-                handle_predicted_m=hp if len(hp) else None,
-                handle_measured_m=r.handle_pose[:, :2],
-            )
-        return Timeseries(record.t_s, sides)
 
     # ------------------------------------------------------------------------------ steps
     def _steps(self, rig: BenchRig) -> None:
         deadline = self.s.timeout_s
-        rig.run_until(lambda: self._state() is State.IDLE, min(20.0, deadline), "firmware boot")
+        self._to_idle(rig, min(BOOT_S, deadline))
+        kinds = steps.load_all()
         for step in self.s.steps:
             if rig.now_s > deadline:
                 raise BenchTimeout(
                     f"scenario timeout_s {deadline:g} s reached at step {step.index}"
                 )
-            self._step(rig, step)
+            kinds[step.kind].run(self, step)
         rig.run_for(2 * SAMPLE_S)  # the last samples and frames
 
-    def _state(self) -> State | None:
-        assert self.rig is not None
-        v = self.rig.hmi.view
+    def _to_idle(self, rig: BenchRig, timeout_s: float) -> None:
+        """Wait for the firmware to boot; an external one left in fault, e-stop or a session by
+        an earlier scenario is brought back (RESET, STOP) first."""
+        ok = (State.IDLE, State.READY)
+        try:
+            rig.run_until(
+                lambda: self.state() is not None and self.state() is not State.BOOT,
+                timeout_s,
+                "firmware boot",
+            )
+        except BenchTimeout:
+            raise BenchTimeout(
+                f"firmware boot: no Controller_State out of boot within {timeout_s:g} s "
+                f"(controller state {self.state_name()})"
+            ) from None
+        st = self.state()
+        if st in ok:
+            return
+        if st in (State.FAULT, State.ESTOP_LATCHED):
+            self.console.command(Command.RESET)
+        elif st in (State.RUNNING, State.SETUP):
+            self.console.command(Command.STOP)
+        try:
+            rig.run_until(lambda: self.state() in ok, RECOVER_S, "back to idle")
+        except BenchTimeout:
+            v = self.console.view
+            sent = "RESET" if st in (State.FAULT, State.ESTOP_LATCHED) else "STOP"
+            raise BenchTimeout(
+                f"firmware not ready for the scenario: it stays {self.state_name()} with fault "
+                f"{self.fault_name(v.fault)} {RECOVER_S:g} s after {sent}"
+            ) from None
+
+    # ------------------------------------------------------------------------------ for steps
+    def state(self) -> State | None:
+        """The controller's state from its last Controller_State that passed E2E (None: none)."""
+        v = self.console.view
         if v.state_t is None:
             return None
-        try:
-            return State(v.state)
-        except ValueError:
-            return None
+        return State(v.state) if v.state in State._value2member_map_ else None
 
-    def _step(self, rig: BenchRig, step: Step) -> None:
-        b = self.builder
-        assert b is not None
-        now = rig.now_s
-        if isinstance(step, SetupStep):
-            targets = {
-                "bed_lift": step.bed_lift_m,
-                "support_height": step.support_height_m,
-                "support_fore_aft": step.support_fore_aft_m,
+    def state_name(self) -> str:
+        v = self.console.view
+        if v.state_t is None:
+            return "unknown (no Controller_State seen)"
+        st = self.state()
+        return st.name.lower() if st is not None else f"unknown state value {v.state}"
+
+    @staticmethod
+    def fault_name(code: int) -> str:
+        return FaultCode(code).name.lower() if code in FaultCode._value2member_map_ else str(code)
+
+    @staticmethod
+    def reject_name(code: int) -> str:
+        return Reject(code).name.lower() if code in Reject._value2member_map_ else str(code)
+
+    def step_failed(
+        self,
+        name: str,
+        message: str,
+        line: int | None,
+        value: float | None = None,
+        limit: float | None = None,
+        unit: str = "",
+    ) -> None:
+        """Record a failed wait or expect step and skip the rest of the steps."""
+        self.checks.append(
+            CheckResult(name, value, limit, unit, False, message, line, t_s=self.rig.now_s)
+        )
+        raise StepFailed(f"{name} (line {line}): {message}")
+
+    def step_passed(
+        self,
+        name: str,
+        line: int | None,
+        value: float | None = None,
+        limit: float | None = None,
+        unit: str = "",
+    ) -> None:
+        self.checks.append(CheckResult(name, value, limit, unit, True, "", line))
+
+    def on_command(self, sent: SessionRequest, rom: JointRanges | None) -> None:
+        """Record a console command with the session it asks for (SI values)."""
+        extra: dict[str, Any] = {}
+        if sent.command is Command.START:
+            extra = {
+                "mode": int(sent.mode),
+                "speed": sent.speed,
+                "repetitions": sent.repetitions,
+                "bend_rad": sent.bend_rad,
+                "hold_s": sent.hold_s,
+                "resistance": sent.resistance,
+                "rom": ranges_array(rom).tolist() if rom is not None else None,
             }
-            rig.hmi.set_setup(**{k: v for k, v in targets.items() if v is not None})
-            rig.host.send_now(rig.hmi, "hmi.setup")  # before any SETUP command can overtake it
-        elif isinstance(step, HmiStep):
-            self._hmi(rig, step)
-        elif isinstance(step, WaitStep):
-            self._wait(rig, step)
-        elif isinstance(step, EffortStep):
-            sides = SIDES if step.side == "both" else (step.side,)
-            for side in sides:
-                fx, fz = step.force_N
-                self._efforts[side] = (now, now + step.for_s, step.ramp_s, fx, fz)
-        elif isinstance(step, EstopStep):
-            rig.plant.set_estop(step.pressed)
-            b.estop(now, step.pressed)
-        elif isinstance(step, HeartbeatLossStep):
-            end = math.inf if step.for_s is None else now + step.for_s
-            rig.injector.add(FaultSpec("drop", f"{step.node}_Heartbeat", now, end))
-            b.heartbeat_loss(now, step.node, step.for_s)
-        elif isinstance(step, BusFaultStep):
-            rig.injector.add(FaultSpec(**step.fault.fault_spec_kwargs(now)))
-            b.bus_fault(now, step.fault)
-        elif isinstance(step, DriveFaultStep):
-            self._drive_fault(rig, step.axis)
-            b.drive_fault(now, step.axis)
-        elif isinstance(step, ExpectStep):
-            self._expect(rig, step)
-        else:  # the loader only builds the kinds above
-            raise BenchError(f"step {step.index}: no runner for step kind '{step.kind}'")
-
-    def _hmi(self, rig: BenchRig, step: HmiStep) -> None:
-        params: dict[str, float] = {}
-        if step.mode is not None:
-            params["mode"] = int(step.mode)
-        if step.speed is not None:
-            params["speed_percent"] = round(step.speed * 100.0)
-        if step.repetitions is not None:
-            params["repetitions"] = step.repetitions
-        if step.bend_rad is not None:
-            params["bend_angle"] = step.bend_rad
-        if step.hold_s is not None:
-            params["hold_time"] = round(step.hold_s)
-        if step.resistance is not None:
-            params["resistance"] = round(step.resistance * 10.0)
-        rom = _joint_ranges(step.rom, self.s.device.arm.ranges) if step.rom else None
-        if step.command is Command.START:
-            if rom is not None:
-                rig.hmi.set_rom(rom)
-                rig.host.send_now(rig.hmi, "hmi.rom")
-            if self.builder is not None:
-                self.builder.set_rom(rom)
-        now = rig.now_s
-        rig.send_hmi(int(step.command), **params)
-        s = rig.hmi.session
-        if step.command is Command.START and Mode(int(s["mode"])) in CRAWL_MODES:
-            reps = int(s["repetitions"]) or 10_000
-            self.sessions.append(
-                _Session(Mode(int(s["mode"])), s["speed_percent"] / 100.0, reps, rom, now)
-            )
-        elif step.command is Command.STOP and self.sessions and self.sessions[-1].stop_s is None:
-            self.sessions[-1].stop_s = now
-
-    def _wait(self, rig: BenchRig, step: WaitStep) -> None:
-        if step.until is None:
-            rig.run_for(step.for_s or 0.0)
-            return
-        until = step.until
-        timeout = step.timeout_s if step.timeout_s is not None else self.s.timeout_s - rig.now_s
-
-        def reached() -> bool:
-            if until.state is not None:
-                return self._state() is until.state
-            return rig.hmi.view.cycle_count >= (until.cycles or 0)
-
-        try:
-            rig.run_until(reached, max(timeout, 0.0), str(until))
-        except BenchTimeout:
-            msg = (
-                f"wait until {until}: not reached within {timeout:g} s "
-                f"(controller state {self._state_name()})"
-            )
-            self.checks.append(CheckResult(f"wait.{step.index}", None, None, "", False, msg,
-                                           step.line))  # fmt: skip
-            self._end_sessions(rig.now_s)
-            raise StepFailed(msg) from None
-
-    def _state_name(self) -> str:
-        st = self._state()
-        return "unknown (no Controller_State seen)" if st is None else st.name.lower()
-
-    def _expect(self, rig: BenchRig, step: ExpectStep) -> None:
-        start = rig.now_s
-        b = self.builder
-        assert b is not None
-
-        def problems() -> list[str]:
-            out = []
-            v = rig.hmi.view
-            st = self._state()
-            if step.state is not None and st is not step.state:
-                out.append(f"state {self._state_name()} (expected {step.state.name.lower()})")
-            if step.fault is not None and v.fault != int(step.fault):
-                out.append(f"fault code {v.fault} (expected {step.fault.name.lower()})")
-            if step.mode is not None and v.mode != int(step.mode):
-                out.append(f"mode {v.mode} (expected {step.mode.name.lower()})")
-            if step.reject is not None:
-                got = [r for r in b.refusals if r.t_s >= start]  # answers to this step's commands
-                if not got:
-                    out.append(f"no refusal seen (expected {step.reject.name.lower()})")
-                elif got[-1].reason != int(step.reject):
-                    out.append(f"refusal {Reject(got[-1].reason).name.lower()} "
-                               f"(expected {step.reject.name.lower()})")  # fmt: skip
-            if step.position is not None:
-                p = step.position
-                pos = rig.plant.read(p.axis).position
-                if abs(pos - p.position) > p.tol:
-                    out.append(f"{p.axis} at {pos:.6g} (expected {p.position:.6g} +/- {p.tol:g})")
-            return out
-
-        while True:
-            bad = problems()
-            if not bad or rig.now_s - start >= step.within_s:
-                break
-            rig.step()
-        took_ms = (rig.now_s - start) * 1000.0
-        name = f"expect.{step.index}"
-        if bad:
-            msg = f"after {took_ms:.0f} ms: " + "; ".join(bad)
-            self.checks.append(CheckResult(name, took_ms, step.within_s * 1000.0, "ms", False,
-                                           msg, step.line))  # fmt: skip
-            self._end_sessions(rig.now_s)
-            raise StepFailed(f"{name} (line {step.line}): {msg}")
-        self.checks.append(CheckResult(name, took_ms, step.within_s * 1000.0, "ms", True,
-                                       "", step.line))  # fmt: skip
-
-    def _end_sessions(self, t: float) -> None:
-        for sess in self.sessions:
-            if sess.abort_s is None:
-                sess.abort_s = t
-
-    def _apply_efforts(self, t: float) -> None:
-        if not self._efforts:
-            return
-        assert self.rig is not None
-        plant: Any = self.rig.plant
-        for side, (t0, t1, ramp, fx, fz) in list(self._efforts.items()):
-            if t >= t1:
-                plant.set_patient_effort(side, 0.0, 0.0)
-                del self._efforts[side]
-                continue
-            k = 1.0
-            if ramp > 0:
-                k = min(1.0, (t - t0) / ramp, (t1 - t) / ramp)
-            plant.set_patient_effort(side, k * fx, k * fz)
-
-    def _drive_fault(self, rig: BenchRig, axis: str) -> None:
-        from bench.protocol import NodeFault
-
-        node: Any = rig.host.node("setup" if axis.startswith("setup.") else axis)
-        hook = getattr(node, "fault", None) or getattr(node, "_fault", None)
-        if hook is None:
-            raise BenchError(f"drive_fault: the node of '{axis}' cannot fault")
-        try:
-            hook(NodeFault.INTERNAL, rig.now_s)
-        except TypeError:
-            hook(NodeFault.INTERNAL)
-
-
-def _joint_ranges(rom: RangeOfMotion, machine: JointRanges) -> JointRanges:
-    parts = []
-    for given, mach in zip((rom.shoulder, rom.elbow, rom.wrist), machine.as_tuple(), strict=True):
-        parts.append(given if given is not None else Range(mach.min, mach.max))
-    return JointRanges(*parts)
+        self.builder.hmi_command(sent.t_s, int(sent.command), sent.command.name.lower(), **extra)
 
 
 def run_scenario(

@@ -1,0 +1,111 @@
+"""Whole-run checks: one module per oracle family, each check kind registered by name.
+
+An oracle is ``(record, check) -> CheckResult`` (or a list of them, e.g. one per side): it
+reads a :class:`~bench.scenario.record.RunRecord` and the check's SI parameters and answers in
+report units (deg, mm, ms, s, %, steps) with a message a firmware engineer can act on. Its
+limits come from ``assets/requirements.yaml`` (a scenario may tighten them, never loosen them),
+never from the firmware under test, and every result names the requirement ids it verifies.
+
+Families: :mod:`.kinematic` (IK/FK consistency, tracking of the predicted motion, the paper's
+jtraj), :mod:`.timing` (period, phase, cycle count, start), :mod:`.limits` (range of motion,
+speeds, setpoints), :mod:`.tail` (lateral bend), :mod:`.safety` (reactions, disabled drives),
+:mod:`.bus` (conformance of the firmware's frames, E2E, cycle times, bus load, replies),
+:mod:`.state` (final state, the state machine, sessions), :mod:`.active` (the admittance
+model), :mod:`.setup` (setup tolerances). A check kind is one function in its family plus its
+:class:`CheckKind` entry; ``bench/schemas/scenario.schema.json`` is generated from the entries.
+
+Conformance checks (``implicit``) judge every run unless the scenario opts out by name
+(``skip_conformance: [NAME]``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from bench.report.results import CheckResult
+from bench.scenario.model import Check, Scenario
+from bench.scenario.oracles.common import fail
+
+if TYPE_CHECKING:
+    from bench.scenario.record import RunRecord
+    from bench.scenario.steps import ParseContext
+    from bench.yamlio import KeyPath
+
+log = logging.getLogger(__name__)
+
+Judge = Callable[["RunRecord", Check], "CheckResult | list[CheckResult]"]
+ParseCheck = Callable[["ParseContext", dict[str, Any], dict[str, Any], "KeyPath"], None]
+
+
+def _no_parse(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
+    return None
+
+
+@dataclass(frozen=True)
+class CheckKind:
+    """One check kind: its YAML name, schema fragment, judge and the requirements it verifies."""
+
+    name: str
+    schema: Mapping[str, Any]
+    judge: Judge
+    #: the requirement ids a check of this kind verifies, from its (SI) parameters
+    requirements: Callable[[Mapping[str, Any]], tuple[str, ...]]
+    #: semantic checks and defaults, filling ``params`` in place (the loader's last phase)
+    parse: ParseCheck = _no_parse
+    #: the check's name from its parameters (made unique by the loader)
+    base_name: Callable[[Mapping[str, Any]], str] | None = None
+    #: judged on every run where ``applies`` holds, unless the scenario opts out by name
+    implicit: bool = False
+    applies: Callable[[Any], bool] = field(default=lambda s: True)
+
+    def name_of(self, params: Mapping[str, Any]) -> str:
+        return self.base_name(params) if self.base_name else self.name
+
+
+#: the family modules, in the order the schema and the reports list their kinds
+MODULES = ("kinematic", "timing", "limits", "tail", "safety", "bus", "state", "active", "setup")
+CHECK_KINDS: dict[str, CheckKind] = {}
+
+
+def register(*kinds: CheckKind) -> None:
+    for k in kinds:
+        if k.name in CHECK_KINDS:
+            raise ValueError(f"check kind '{k.name}' is registered twice")
+        CHECK_KINDS[k.name] = k
+
+
+def load_all() -> dict[str, CheckKind]:
+    for m in MODULES:
+        importlib.import_module(f"{__name__}.{m}")
+    return CHECK_KINDS
+
+
+def judge_check(record: RunRecord, check: Check) -> list[CheckResult]:
+    """One check's results; an oracle that raises gives a failed result naming the error."""
+    kind = load_all().get(check.kind)
+    if kind is None:
+        return [fail(check, f"no oracle for check kind '{check.kind}'")]
+    try:
+        out = kind.judge(record, check)
+    except Exception as exc:  # a broken oracle must not hide the other checks
+        log.exception("oracle %s failed", check.name)
+        return [fail(check, f"{check.kind}: the oracle failed: {type(exc).__name__}: {exc}")]
+    return out if isinstance(out, list) else [out]
+
+
+def judge(record: RunRecord, scenario: Scenario) -> list[CheckResult]:
+    """Every check of ``scenario`` (its own, then the implicit ones), in order."""
+    out: list[CheckResult] = []
+    for c in scenario.checks:
+        got = judge_check(record, c)
+        if c.implicit:  # a conformance check with nothing to judge in this run says nothing
+            got = [r for r in got if r.judged]
+        out.extend(got)
+    return out
+
+
+__all__ = ["CHECK_KINDS", "CheckKind", "judge", "judge_check", "load_all", "register"]

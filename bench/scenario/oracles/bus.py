@@ -1,0 +1,381 @@
+"""The firmware's frames on the bus: conformance on every run, E2E, cycle times, load, replies.
+
+- ``conformance`` (REQ-PROT-001, REQ-PROT-003): no frame of the controller fails its DLC,
+  counter, CRC or range check, outside the windows of injected faults;
+- ``e2e``: every injected end-to-end fault is caught (by the controller, or by the bench side);
+- ``cycle_times`` (REQ-PROT-002, REQ-PROT-005): every cyclic message within its DBC cycle time;
+- ``command_replies`` (REQ-PROT-004): every console command answered, naming it, in time;
+- ``bus_load`` (REQ-PROT-007).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from bench.protocol import Command, FaultCode
+from bench.report.results import CheckResult
+from bench.scenario.model import Check
+from bench.scenario.oracles import CheckKind, register
+from bench.scenario.oracles.common import limit, no_looser, not_judged, result
+from bench.scenario.record import (
+    BUS_FAULT_END,
+    BUS_FAULT_START,
+    HEARTBEAT_LOSS_END,
+    HEARTBEAT_LOSS_START,
+    HMI_COMMAND,
+    BoolArray,
+    Event,
+    FloatArray,
+    RunRecord,
+)
+
+#: cycle_times: intervals starting in the first CYCLE_IGNORE_START_S of the record are ignored
+CYCLE_IGNORE_START_S = 0.5
+#: cycle_times / e2e: a fault window is widened by this much after its end (and two cycles)
+FAULT_WINDOW_MARGIN_S = 0.1
+#: rejection kinds that are end-to-end protection failures
+E2E_KINDS = ("crc", "counter_repeated", "counter_skipped")
+#: rejection kinds of a non-conforming frame
+CONFORMANCE_KINDS = (
+    "dlc",
+    "crc",
+    "counter_repeated",
+    "counter_skipped",
+    "range",
+    "codec",
+    "unknown_id",
+)
+E2E_FAULTS = ("corrupt", "bad_crc", "freeze_counter")
+CONTROLLER = "Controller"
+
+
+def fault_windows(record: RunRecord, message: str | None = None) -> list[tuple[float, float]]:
+    """Deliberate fault windows (bus faults, heartbeat losses) that concern ``message``:
+    [start, end + FAULT_WINDOW_MARGIN_S]; an end missing means to the end of the record."""
+    t_end = float(record.t_s[-1]) if len(record.t_s) else math.inf
+    out: list[tuple[float, float]] = []
+    pairs = ((BUS_FAULT_START, BUS_FAULT_END), (HEARTBEAT_LOSS_START, HEARTBEAT_LOSS_END))
+    for start_kind, end_kind in pairs:
+        ends = record.events_of(end_kind)
+        for ev in record.events_of(start_kind):
+            if message is not None and not _concerns(record, ev, message):
+                continue
+            later = [e.t_s for e in ends if e.t_s >= ev.t_s and _same_fault(e, ev)]
+            end = min(later) if later else max(t_end, ev.t_s)
+            out.append((ev.t_s, end + FAULT_WINDOW_MARGIN_S))
+    return out
+
+
+def _same_fault(a: Event, b: Event) -> bool:
+    return all(a.info.get(k) == b.info.get(k) for k in ("fault", "message", "node"))
+
+
+def _concerns(record: RunRecord, ev: Event, message: str) -> bool:
+    msg, node = ev.info.get("message"), ev.info.get("node")
+    if ev.kind == HEARTBEAT_LOSS_START:
+        return bool(msg == message) if msg else record.senders.get(message) == node
+    if msg:
+        return bool(msg == message)
+    if node:
+        sender = record.senders.get(message)
+        return sender is None or sender == node
+    return True
+
+
+def _in_windows(t: FloatArray, windows: list[tuple[float, float]]) -> BoolArray:
+    out = np.zeros(len(t), dtype=bool)
+    for a, b in windows:
+        out |= (t >= a) & (t <= b)
+    return out
+
+
+def _from_controller(record: RunRecord, message: str) -> bool:
+    return record.senders.get(message) == CONTROLLER or message == "?"
+
+
+def conformance(record: RunRecord, check: Check) -> CheckResult:
+    """Every frame the bench received that failed a DLC, counter, CRC or range check, or had an
+    id the DBC does not know, outside an injected fault's window: none allowed."""
+    bad = [
+        r
+        for r in record.rejections
+        if r.kind in CONFORMANCE_KINDS
+        and _from_controller(record, r.message)
+        and not _in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
+    ]
+    if not bad:
+        n = sum(len(v) for k, v in record.frames.items() if _from_controller(record, k))
+        if not n:
+            return not_judged(
+                check, "conformance: no frame of the controller was received", "frames"
+            )
+        return result(
+            check,
+            0,
+            0,
+            "frames",
+            True,
+            f"conformance: {n} controller frames, none failed DLC, counter, CRC or range",
+        )
+    by: dict[tuple[str, str], int] = {}
+    for r in bad:
+        by[(r.message, r.kind)] = by.get((r.message, r.kind), 0) + 1
+    top = ", ".join(f"{m} {k} x{n}" for (m, k), n in sorted(by.items(), key=lambda x: -x[1]))
+    first = bad[0]
+    return result(
+        check,
+        len(bad),
+        0,
+        "frames",
+        False,
+        f"conformance: {len(bad)} frame(s) of the controller failed their checks, first "
+        f"{first.message} ({first.kind}) at t={first.t_s:.3f} s: {top}",
+        t_s=first.t_s,
+    )
+
+
+def e2e(record: RunRecord, check: Check) -> CheckResult:
+    """End-to-end protection: zero CRC/counter rejections at the bench side outside the
+    injected-fault windows, and every injected E2E fault (corrupt, bad_crc, freeze_counter)
+    caught: by the controller (fault e2e after the injection) or by the bench side (a rejection
+    inside the fault window). Value: the unexpected rejections."""
+    rej = [r for r in record.rejections if r.kind in E2E_KINDS]
+    unexpected = [
+        r for r in rej if not _in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
+    ]
+    problems: list[str] = []
+    if unexpected:
+        by: dict[tuple[str, str], int] = {}
+        for r in unexpected:
+            by[(r.message, r.kind)] = by.get((r.message, r.kind), 0) + 1
+        top = ", ".join(f"{m} {k} x{n}" for (m, k), n in sorted(by.items(), key=lambda x: -x[1]))
+        problems.append(
+            f"{len(unexpected)} frame(s) failed the E2E check outside any injected fault, "
+            f"first {unexpected[0].message} ({unexpected[0].kind}) at t={unexpected[0].t_s:.3f} s"
+            f": {top}"
+        )
+    counted = sum(record.rx_rejected.get(k, 0) for k in E2E_KINDS)
+    if record.rx_rejected and counted < len(rej):
+        problems.append(f"RxStats counted {counted} E2E rejections, the frames {len(rej)}")
+    caught = injected = 0
+    tl = record.timeline
+    for ev in record.events_of(BUS_FAULT_START):
+        if ev.info.get("fault") not in E2E_FAULTS:
+            continue
+        injected += 1
+        what = f"{ev.info.get('fault')} {ev.info.get('message') or ev.info.get('node') or 'all'}"
+        wins = [w for w in fault_windows(record, ev.info.get("message")) if w[0] == ev.t_s]
+        at_bench = any(_in_windows(np.array([r.t_s]), wins)[0] for r in rej)
+        at_controller = bool(((tl.t_s >= ev.t_s) & (tl.fault == int(FaultCode.E2E))).any())
+        if at_bench or at_controller:
+            caught += 1
+            continue
+        last = _fault(int(tl.fault[-1])) if len(tl) else "unknown"
+        problems.append(
+            f"injected {what} ({ev.info.get('direction', 'tx')}) at t={ev.t_s:.3f} s not "
+            f"caught: the controller never reported fault e2e (last fault {last}) and the "
+            f"bench rejected none of its frames"
+        )
+    if not injected and not unexpected:
+        return not_judged(check, "e2e: no end-to-end fault was injected", "frames")
+    passed = not problems
+    msg = (
+        f"e2e: no unexpected CRC/counter rejection ({len(rej)} inside fault windows); "
+        f"{caught} injected E2E fault(s) caught"
+        if passed
+        else "e2e: " + "; ".join(problems)
+    )
+    return result(check, len(unexpected), 0, "frames", passed, msg)
+
+
+def _fault(code: int) -> str:
+    return FaultCode(code).name.lower() if code in FaultCode._value2member_map_ else f"code {code}"
+
+
+def cycle_times(record: RunRecord, check: Check) -> CheckResult:
+    """Every interval between consecutive frames of a message with a GenMsgCycleTime is within
+    +/- the limit of it (CyclicAndOnChange messages: not longer only). Ignored: intervals
+    starting in the first CYCLE_IGNORE_START_S, and intervals overlapping a fault window of the
+    message (bus fault, heartbeat loss; widened by FAULT_WINDOW_MARGIN_S and two cycles).
+    Messages the controller sends must be seen. Value: the worst deviation in % of the cycle."""
+    tol = limit(check, "tol_pct", "REQ-PROT-002")
+    if not record.cycle_s:
+        return not_judged(check, "cycle_times: the record has no DBC cycle times", "%")
+    t0 = float(record.t_s[0]) if len(record.t_s) else 0.0
+    worst: tuple[float, str, float, float, float] | None = None  # pct, msg, t, dt, cycle
+    n_bad = n_total = 0
+    bad_msgs: dict[str, int] = {}
+    missing: list[str] = []
+    means: dict[str, float] = {}
+    for name, cycle in sorted(record.cycle_s.items()):
+        times = record.frames.get(name)
+        if times is None or len(times) < 2:
+            if record.senders.get(name) == CONTROLLER:
+                missing.append(name)
+            continue
+        a, b = times[:-1], times[1:]
+        dt = b - a
+        keep = a >= t0 + CYCLE_IGNORE_START_S
+        for ws, we in fault_windows(record, name):
+            keep &= ~((b >= ws) & (a <= we + 2 * cycle))
+        if not keep.any():
+            continue
+        dt = dt[keep]
+        means[name] = float(dt.mean())
+        dev = (dt - cycle) / cycle * 100.0
+        if record.send_type.get(name) == "CyclicAndOnChange":
+            dev = np.maximum(dev, 0.0)
+        bad = np.abs(dev) > tol
+        n_total += int(dt.size)
+        if bad.any():
+            n_bad += int(bad.sum())
+            bad_msgs[name] = int(bad.sum())
+        i = int(np.argmax(np.abs(dev)))
+        if worst is None or abs(dev[i]) > abs(worst[0]):
+            worst = (float(dev[i]), name, float(a[keep][i]), float(dt[i]), cycle)
+    if worst is None and not missing:
+        return not_judged(check, "cycle_times: no cyclic message received twice", "%")
+    passed = n_bad == 0 and not missing
+    parts: list[str] = []
+    value: float | None = None
+    t_at = None
+    if worst is not None:
+        pct, name, tw, dtw, cyc = worst
+        value, t_at = abs(pct), tw
+        parts.append(
+            f"worst {name}: interval {dtw * 1e3:.2f} ms at t={tw:.3f} s vs its "
+            f"{cyc * 1e3:g} ms cycle ({pct:+.1f}%, limit +/-{tol:g}%, mean "
+            f"{means[name] * 1e3:.2f} ms)"
+        )
+    if bad_msgs:
+        top = ", ".join(f"{k} ({v})" for k, v in sorted(bad_msgs.items(), key=lambda kv: -kv[1]))
+        parts.append(f"{n_bad} of {n_total} intervals out of tolerance in: {top}")
+    if missing:
+        parts.append(f"never received (sent by the controller): {', '.join(missing)}")
+    return result(check, value, tol, "%", passed, "cycle_times: " + "; ".join(parts), t_s=t_at)
+
+
+def command_replies(record: RunRecord, check: Check) -> CheckResult:
+    """Every command the console sent is answered by a reply naming it within the limit."""
+    lim = limit(check, "max_s", "REQ-PROT-004")
+    cmds = [e for e in record.events_of(HMI_COMMAND) if int(e.info.get("command", 0)) != 0]
+    if not cmds:
+        return not_judged(check, "command_replies: the console sent no command", "ms")
+    worst: tuple[float, str, float] | None = None
+    problems = []
+    for ev in cmds:
+        c = int(ev.info["command"])
+        got = [r for r in record.replies if ev.t_s <= r.t_s <= ev.t_s + 0.5 and r.command == c]
+        name = Command(c).name.lower() if c in Command._value2member_map_ else str(c)
+        if not got:
+            problems.append(f"{name} at t={ev.t_s:.3f} s got no reply naming it")
+            continue
+        d = got[0].t_s - ev.t_s
+        if worst is None or d > worst[0]:
+            worst = (d, name, ev.t_s)
+        if d > lim:
+            problems.append(f"{name} at t={ev.t_s:.3f} s answered after {d * 1e3:.0f} ms")
+    value = None if worst is None else worst[0] * 1e3
+    if problems:
+        return result(
+            check,
+            value,
+            lim * 1e3,
+            "ms",
+            False,
+            f"command_replies: {len(problems)} of {len(cmds)} command(s): "
+            + "; ".join(problems[:4]),
+            t_s=cmds[0].t_s,
+        )
+    assert worst is not None
+    return result(
+        check,
+        value,
+        lim * 1e3,
+        "ms",
+        True,
+        f"command_replies: {len(cmds)} command(s) answered, slowest {worst[1]} at "
+        f"t={worst[2]:.3f} s in {worst[0] * 1e3:.0f} ms <= {lim * 1e3:g} ms",
+    )
+
+
+def bus_load(record: RunRecord, check: Check) -> CheckResult:
+    """Peak of the sliding-window bus load samples (else the whole-run mean) <= the limit."""
+    lim = limit(check, "max_pct", "REQ-PROT-007")
+    if record.bus_load_pct.size:
+        i = int(np.nanargmax(record.bus_load_pct))
+        value = float(record.bus_load_pct[i])
+        what = f"peak {value:.1f}% at t={float(record.bus_load_t_s[i]):.3f} s"
+        if math.isfinite(record.bus_load_mean_pct):
+            what += f" (mean {record.bus_load_mean_pct:.1f}%)"
+    elif math.isfinite(record.bus_load_mean_pct):
+        value = record.bus_load_mean_pct
+        what = f"mean {value:.1f}%"
+    else:
+        return not_judged(check, "bus_load: the record has no bus load", "%")
+    passed = value <= lim
+    return result(
+        check, value, lim, "%", passed, f"bus_load: {what} {'<=' if passed else '>'} limit {lim:g}%"
+    )
+
+
+def _parse(rid: str, key: str) -> Any:
+    def parse(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
+        no_looser(ctx, body, params, key, rid, kp)
+
+    return parse
+
+
+def _obj(desc: str, **props: Any) -> dict[str, Any]:
+    return {
+        "type": "object",
+        "additionalProperties": False,
+        "description": desc,
+        "properties": props,
+    }
+
+
+_POS = {"type": "number", "exclusiveMinimum": 0}
+
+register(
+    CheckKind(
+        "conformance",
+        _obj("REQ-PROT-001/003: every controller frame passes DLC, counter, CRC and range checks"),
+        conformance,
+        lambda p: ("REQ-PROT-001", "REQ-PROT-003"),
+        implicit=True,
+    ),
+    CheckKind(
+        "e2e",
+        _obj("every injected end-to-end fault is caught"),
+        e2e,
+        lambda p: ("REQ-SAFE-009", "REQ-PROT-001"),
+    ),
+    CheckKind(
+        "cycle_times",
+        _obj("REQ-PROT-002/005: cyclic messages within their DBC cycle time", tol_pct=_POS),
+        cycle_times,
+        lambda p: ("REQ-PROT-002", "REQ-PROT-005"),
+        _parse("REQ-PROT-002", "tol_pct"),
+        implicit=True,
+    ),
+    CheckKind(
+        "command_replies",
+        _obj("REQ-PROT-004: every command answered in time", max_ms=_POS),
+        command_replies,
+        lambda p: ("REQ-PROT-004",),
+        _parse("REQ-PROT-004", "max_s"),
+        implicit=True,
+    ),
+    CheckKind(
+        "bus_load",
+        _obj("REQ-PROT-007: the bus load", max_pct=_POS),
+        bus_load,
+        lambda p: ("REQ-PROT-007",),
+        _parse("REQ-PROT-007", "max_pct"),
+        implicit=True,
+    ),
+)

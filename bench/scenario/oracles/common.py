@@ -1,0 +1,135 @@
+"""What the oracle families share: results, sides, the worst sample, limits from requirements."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from bench.protocol import State
+from bench.report.results import CheckResult
+from bench.requirements import requirement
+from bench.scenario.model import Check
+from bench.scenario.record import SIDES, FloatArray, IntArray, RunRecord
+
+if TYPE_CHECKING:
+    from bench.scenario.steps import ParseContext
+    from bench.yamlio import KeyPath
+
+JOINTS = ("shoulder", "elbow", "wrist")
+DEG = 180.0 / math.pi
+MOVING_STATES = (State.SETUP, State.RUNNING, State.STOPPING)
+
+
+def result(
+    check: Check,
+    value: float | None,
+    limit: float | None,
+    unit: str,
+    passed: bool,
+    message: str,
+    *,
+    t_s: float | None = None,
+    name: str | None = None,
+    requirements: tuple[str, ...] | None = None,
+) -> CheckResult:
+    """A check's result in report units; non-finite numbers become None."""
+    v = None if value is None or not math.isfinite(value) else float(value)
+    lim = None if limit is None or not math.isfinite(limit) else float(limit)
+    t = None if t_s is None or not math.isfinite(t_s) else float(t_s)
+    reqs = check.requirements if requirements is None else requirements
+    return CheckResult(
+        name or check.name,
+        v,
+        lim,
+        unit,
+        bool(passed),
+        message,
+        check.line,
+        requirements=reqs,
+        t_s=t,
+    )
+
+
+def fail(check: Check, message: str, unit: str = "", **kw: Any) -> CheckResult:
+    """A failed check with nothing to measure (``message`` says what is missing)."""
+    return result(check, None, None, unit, False, message, **kw)
+
+
+def not_judged(check: Check, message: str, unit: str = "", name: str | None = None) -> CheckResult:
+    """A check that had nothing to judge: never a pass. An implicit check's is left out."""
+    from dataclasses import replace
+
+    return replace(fail(check, f"not judged: {message}", unit, name=name), judged=False)
+
+
+def sides_of(check: Check, record: RunRecord) -> list[str]:
+    side = check.get("side", "both")
+    names = [s for s in SIDES if s in record.sides] if side == "both" else [side]
+    return [s for s in names if s in record.sides]
+
+
+def wrap(a: Any) -> Any:
+    """Angles to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - np.asarray(a), 2.0 * np.pi)
+
+
+def worst(err: FloatArray, record: RunRecord) -> tuple[float, str, float, int] | None:
+    """(value, joint name, time, sample index) of the largest entry of (N, 3) ``err``."""
+    if err.size == 0 or not np.isfinite(err).any():
+        return None
+    flat = int(np.nanargmax(err))
+    i, j = divmod(flat, err.shape[1])
+    return float(err[i, j]), JOINTS[j] if err.shape[1] == 3 else "", float(record.t_s[i]), i
+
+
+def notes(parts: Iterable[str]) -> str:
+    text = "; ".join(n for n in parts if n)
+    return f"; {text}" if text else ""
+
+
+def states_at_samples(record: RunRecord) -> IntArray:
+    """The controller state in force at each sample (the last Controller_State; -1 before)."""
+    tl = record.timeline
+    if not len(tl):
+        return np.full(len(record.t_s), -1, dtype=np.int64)
+    idx = np.searchsorted(tl.t_s, record.t_s, side="right") - 1
+    return np.asarray(np.where(idx >= 0, tl.state[np.clip(idx, 0, None)], -1), dtype=np.int64)
+
+
+def state_name(v: int) -> str:
+    return State(v).name.lower() if v in State._value2member_map_ else f"unknown state {v}"
+
+
+def limit(check: Check, key: str, rid: str) -> float:
+    """The check's limit ``key`` (SI) when the scenario gave one, else the requirement's."""
+    v = check.params.get(key)
+    return float(v) if v is not None else requirement(rid).limit_si
+
+
+def no_looser(
+    ctx: ParseContext,
+    body: Mapping[str, Any],
+    params: Mapping[str, Any],
+    key_si: str,
+    rid: str,
+    kp: KeyPath,
+    *,
+    lower_bound: bool = False,
+) -> None:
+    """A scenario may tighten a requirement's limit, never loosen it: refuse a looser one."""
+    if key_si not in params or params[key_si] is None:
+        return
+    req = requirement(rid)
+    value, bound = float(params[key_si]), req.limit_si
+    looser = value < bound - 1e-12 if lower_bound else value > bound + 1e-12
+    if looser:
+        yaml_key = next((k for k in body if k.startswith(key_si.rsplit("_", 1)[0])), key_si)
+        raise ctx.err(
+            f"{body.get(yaml_key)} is looser than {rid}'s limit {req.limit:g} {req.unit} "
+            f"({req.title}); a scenario may only tighten it",
+            *kp,
+            yaml_key,
+        )

@@ -1,0 +1,179 @@
+"""The controller's states: the final one, the state machine on the bus, sessions that ran.
+
+- ``final_state``: the last Controller_State's state and fault are the expected ones;
+- ``state_machine`` (REQ-PROT-006, on every run): Controller_State carries only values of the
+  DBC's tables and changes state only along the session state machine;
+- ``sessions`` (REQ-SAFE-012, REQ-MOT-006): at least ``min`` sessions ran (a START accepted and
+  the controller running), so stop and restart, and re-setup after a fault, are shown.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from bench.protocol import Command, FaultCode, Mode, Reject, State
+from bench.report.results import CheckResult
+from bench.requirements import requirement
+from bench.scenario.model import Check
+from bench.scenario.oracles import CheckKind, register
+from bench.scenario.oracles.common import not_judged, result, state_name
+from bench.scenario.parsing import enum_value
+from bench.scenario.record import RunRecord
+
+
+def _name(enum: Any, v: int) -> str:
+    return enum(v).name.lower() if v in enum._value2member_map_ else f"unknown {enum.__name__} {v}"
+
+
+def final_state(record: RunRecord, check: Check) -> CheckResult:
+    """The last Controller_State frame's state and fault equal the expected ones; a value no
+    table of the DBC knows fails, naming it."""
+    tl = record.timeline
+    if not len(tl):
+        return not_judged(check, "final_state: no Controller_State frame received")
+    st, fc = int(tl.state[-1]), int(tl.fault[-1])
+    want_state, want_fault = check.get("state"), check.get("fault")
+    wrong: list[str] = []
+    if st not in State._value2member_map_:
+        wrong.append(f"state value {st} is in no DBC table")
+    if fc not in FaultCode._value2member_map_:
+        wrong.append(f"fault code {fc} is in no DBC table")
+    if want_state is not None and st != int(want_state):
+        wrong.append(f"state {_name(State, st)}, expected {State(want_state).name.lower()}")
+    if want_fault is not None and fc != int(want_fault):
+        wrong.append(f"fault {_name(FaultCode, fc)}, expected {FaultCode(want_fault).name.lower()}")
+    at = f"at t={float(tl.t_s[-1]):.3f} s"
+    if wrong:
+        msg = f"final_state: {'; '.join(wrong)} ({at})"
+        refused = record.refusals[-3:]
+        if refused:
+            msg += "; last refusals: " + ", ".join(
+                f"{_name(Command, r.command)} -> {_name(Reject, r.reason)} (t={r.t_s:.3f} s)"
+                for r in refused
+            )
+        return result(check, None, None, "", False, msg, t_s=float(tl.t_s[-1]))
+    return result(
+        check,
+        None,
+        None,
+        "",
+        True,
+        f"final_state: {_name(State, st)}, fault {_name(FaultCode, fc)} ({at})",
+    )
+
+
+def state_machine(record: RunRecord, check: Check) -> CheckResult:
+    """No Controller_State with a state, mode or fault outside the DBC's tables, and no state
+    change the session state machine does not have (REQ-PROT-006's transitions)."""
+    tl = record.timeline
+    if not len(tl):
+        return not_judged(check, "state_machine: no Controller_State frame received", "frames")
+    allowed = {
+        State[k.upper()]: {State[v.upper()] for v in vs}
+        for k, vs in requirement("REQ-PROT-006").extra["transitions"].items()
+    }
+    bad: list[tuple[float, str]] = []
+    for i in range(len(tl)):
+        st, md, fc = int(tl.state[i]), int(tl.mode[i]), int(tl.fault[i])
+        t = float(tl.t_s[i])
+        for enum, v in ((State, st), (Mode, md), (FaultCode, fc)):
+            if v not in enum._value2member_map_:
+                bad.append((t, f"{enum.__name__} {v} is in no DBC table"))
+        if i and st in State._value2member_map_:
+            prev = int(tl.state[i - 1])
+            known = prev in State._value2member_map_
+            if prev != st and known and State(st) not in allowed.get(State(prev), set()):
+                bad.append((t, f"{state_name(prev)} -> {state_name(st)}"))
+    if bad:
+        return result(
+            check,
+            len(bad),
+            0,
+            "frames",
+            False,
+            f"state_machine: {len(bad)} frame(s): first at t={bad[0][0]:.3f} s: "
+            + "; ".join(b for _, b in bad[:3]),
+            t_s=bad[0][0],
+        )
+    changes = int(np.count_nonzero(np.diff(tl.state)))
+    return result(
+        check,
+        0,
+        0,
+        "frames",
+        True,
+        f"state_machine: {len(tl)} Controller_State frames, {changes} state change(s), "
+        "all along the state machine",
+    )
+
+
+def sessions(record: RunRecord, check: Check) -> CheckResult:
+    """At least ``min`` sessions ran: an accepted START followed by the controller running."""
+    want = int(check.get("min", 1))
+    tl = record.timeline
+    starts = [r.t_s for r in record.replies if r.command == int(Command.START) and r.accepted]
+    ran = 0
+    for t in starts:
+        after = (tl.t_s >= t) & (tl.t_s <= t + 0.5)
+        if (tl.state[after] == int(State.RUNNING)).any():
+            ran += 1
+    passed = ran >= want
+    return result(
+        check,
+        ran,
+        want,
+        "sessions",
+        passed,
+        f"sessions: {ran} session(s) ran ({len(starts)} START accepted), "
+        f"{'>=' if passed else '<'} {want}",
+    )
+
+
+def _parse_final(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
+    if "state" in params:
+        params["state"] = enum_value(State, params["state"])
+    if "fault" in params:
+        params["fault"] = enum_value(FaultCode, params["fault"])
+
+
+register(
+    CheckKind(
+        "final_state",
+        {
+            "type": "object",
+            "additionalProperties": False,
+            "description": "the last Controller_State's state and fault",
+            "properties": {"state": {"$ref": "#/$defs/state"}, "fault": {"$ref": "#/$defs/fault"}},
+            "minProperties": 1,
+        },
+        final_state,
+        lambda p: ("REQ-PROT-006",),
+        _parse_final,
+    ),
+    CheckKind(
+        "state_machine",
+        {
+            "type": "object",
+            "additionalProperties": False,
+            "description": "REQ-PROT-006: Controller_State values and transitions",
+            "properties": {},
+        },
+        state_machine,
+        lambda p: ("REQ-PROT-006",),
+        implicit=True,
+    ),
+    CheckKind(
+        "sessions",
+        {
+            "type": "object",
+            "additionalProperties": False,
+            "description": "REQ-SAFE-012: at least min sessions ran (restart, re-setup after "
+            "faults)",
+            "properties": {"min": {"type": "integer", "minimum": 1}},
+        },
+        sessions,
+        lambda p: ("REQ-SAFE-012", "REQ-MOT-006"),
+    ),
+)

@@ -1,0 +1,308 @@
+"""What the machine should have done: sessions read from the record, predicted from the kinematics.
+
+A firmware is never asked what it planned. The sessions come from what the bench's console sent
+(``hmi_command`` events) and what the controller answered (``replies``, ``timeline``); the motion
+comes from :mod:`bench.kinematics.session` with the device's eq. 4 offsets and scale and the
+ramps the requirements state (REQ-MOT-004, REQ-MOT-005, REQ-SAFE-010). The only thing fitted to
+the measurement is *when* each motion began, inside windows the requirements bound:
+
+- a crawl starts within REQ-MOT-004's limit after the accepted START, plus an approach move to
+  the session's start pose no longer than a quintic at the approach limits;
+- a STOP's ramp starts between the STOP command and one Hmi cycle of slack after it;
+- a safety stop's ramp starts at most REQ-SAFE-004's report slack before the controller reported
+  stopping.
+
+Every fitted time is written to ``record.alignment`` (and judged by the ``crawl_start`` check).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bench.device.model import JointRanges, Range
+from bench.kinematics.session import CrawlPlan, quintic_move_time
+from bench.protocol import Command, Mode, State
+from bench.requirements import limit_si, nominal_si, requirement
+from bench.scenario.record import HMI_COMMAND, RunRecord
+
+log = logging.getLogger(__name__)
+
+CRAWL_MODES = (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING)
+#: how long after a command its reply may come and still be its answer
+REPLY_WINDOW_S = 0.5
+#: the STOP's ramp begins within this of the STOP command (the console's frame + one cycle)
+STOP_SLACK_S = 0.015
+#: a safety stop's ramp begins at most this long before the controller reports stopping
+SAFETY_REPORT_SLACK_S = 0.03
+#: a free start search looks this far past the allowed window (to report how late it was)
+LATE_SEARCH_S = 5.0
+#: samples of the crawl fitted for the start (the first FIT_SPAN_S of it)
+FIT_SPAN_S = 20.0
+
+
+@dataclass
+class Session:
+    """One START the bench sent, with what the controller did with it."""
+
+    mode: Mode
+    speed: float
+    repetitions: int  # 0: until STOP
+    rom: JointRanges | None
+    resistance: float
+    t_command: float
+    t_accepted: float | None = None
+    t_stop_command: float | None = None  # an HMI STOP while the session ran
+    t_left_running: float | None = None  # the first Controller_State after it not running
+    left_for: int | None = None  # the state it left RUNNING for
+
+    @property
+    def crawl(self) -> bool:
+        return self.mode in CRAWL_MODES
+
+
+def _rom(info: Any) -> JointRanges | None:
+    rows = info.get("rom")
+    if not rows:
+        return None
+    return JointRanges(*(Range(float(lo), float(hi)) for lo, hi in rows))
+
+
+def sessions_of(record: RunRecord) -> list[Session]:
+    """Every START the console sent, in order, with its reply and how it ended."""
+    cmds = [e for e in record.events_of(HMI_COMMAND)]
+    out: list[Session] = []
+    tl = record.timeline
+    for k, ev in enumerate(cmds):
+        if int(ev.info.get("command", -1)) != int(Command.START):
+            continue
+        info = ev.info
+        s = Session(
+            mode=Mode(int(info.get("mode", 0)))
+            if int(info.get("mode", 0)) in Mode._value2member_map_
+            else Mode.NONE,
+            speed=float(info.get("speed", 1.0)),
+            repetitions=int(info.get("repetitions", 0)),
+            rom=_rom(info),
+            resistance=float(info.get("resistance", 0.0)),
+            t_command=ev.t_s,
+        )
+        later = [e.t_s for e in cmds[k + 1 :]]
+        horizon = min(later) if later else math.inf
+        for r in record.replies:
+            if (
+                ev.t_s <= r.t_s <= ev.t_s + REPLY_WINDOW_S
+                and r.t_s < horizon + REPLY_WINDOW_S
+                and r.command == int(Command.START)
+            ):
+                if r.accepted:
+                    s.t_accepted = r.t_s
+                break
+        if s.t_accepted is None:
+            continue
+        for e in cmds[k + 1 :]:
+            if int(e.info.get("command", -1)) == int(Command.STOP):
+                s.t_stop_command = e.t_s
+                break
+            if int(e.info.get("command", -1)) == int(Command.START):
+                break
+        after = np.flatnonzero((tl.t_s > s.t_accepted) & (tl.state != int(State.RUNNING)))
+        running = np.flatnonzero((tl.t_s >= s.t_accepted) & (tl.state == int(State.RUNNING)))
+        if running.size:
+            after = after[after > running[0]]
+            if after.size:
+                s.t_left_running = float(tl.t_s[after[0]])
+                s.left_for = int(tl.state[after[0]])
+        ended = s.t_left_running
+        if (
+            s.t_stop_command is not None
+            and ended is not None
+            and s.t_stop_command > ended + STOP_SLACK_S
+        ):
+            s.t_stop_command = None  # the session had ended already
+        out.append(s)
+    return out
+
+
+def plan_of(record: RunRecord, session: Session) -> CrawlPlan:
+    """The session's motion as the requirements state it (ValueError when it cannot run)."""
+    if record.trajectory is None:
+        raise ValueError("the record has no crawl trajectory")
+    return CrawlPlan(
+        record.arm,
+        record.trajectory,
+        speed_scale=session.speed,
+        repetitions=session.repetitions or 10_000,
+        alternating=session.mode is Mode.PASSIVE_ALTERNATING,
+        ramp_s=nominal_si("REQ-MOT-004"),
+        rom=session.rom,
+    )
+
+
+def approach_s(record: RunRecord, plan: CrawlPlan, t_s: float) -> float:
+    """The longest approach move REQ-MOT-004 allows from where the arms are at ``t_s``."""
+    i = int(np.clip(np.searchsorted(record.t_s, t_s), 0, max(len(record.t_s) - 1, 0)))
+    if not len(record.t_s):
+        return 0.0
+    from bench.kinematics import fk
+
+    par = requirement("REQ-MOT-004").parameters
+    jv, ja = par["approach_joint_speed_rad_s"], par["approach_joint_accel_rad_s2"]
+    lv, la = par["approach_linear_speed_m_s"], par["approach_linear_accel_m_s2"]
+    longest = 0.0
+    for k, side in enumerate(("left", "right")):
+        s = record.sides.get(side)
+        if s is None or not np.isfinite(s.q_meas_rad[i]).all():
+            continue
+        q0, _, _ = plan.joints(np.array([0.0]), k)
+        dq = np.abs(q0[0] - s.q_meas_rad[i])
+        longest = max(longest, *(quintic_move_time(float(d), jv, ja) for d in dq))
+        p0 = fk(record.arm, q0[0])
+        d_lin = float(np.hypot(*(p0[:2] - s.handle_pose[i, :2])))
+        d_rot = abs(float(p0[2] - s.handle_pose[i, 2]))
+        longest = max(longest, quintic_move_time(d_lin, lv, la), quintic_move_time(d_rot, jv, ja))
+    return longest
+
+
+def _cost(record: RunRecord, plan: CrawlPlan, t0: float, end: float, stride: int) -> float:
+    t = record.t_s[::stride]
+    m = (t >= t0) & (t <= min(end, t0 + FIT_SPAN_S))
+    if m.sum() < 5:
+        return math.inf
+    err = 0.0
+    for k, side in enumerate(("left", "right")):
+        q, _, _ = plan.joints(t[m] - t0, k)
+        d = q - record.sides[side].q_meas_rad[::stride][m]
+        err += float(np.nanmean(d * d))
+    return err
+
+
+def _argmin(f: Any, lo: float, hi: float, step: float) -> float:
+    grid = np.arange(lo, hi + step * 0.5, step)
+    if not len(grid):
+        return lo
+    costs = [f(float(x)) for x in grid]
+    return float(grid[int(np.argmin(costs))])
+
+
+def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
+    """Each crawl session's plan, the bench time its crawl starts and where its prediction ends;
+    the alignment of each is appended to ``record.alignment``."""
+    out: list[tuple[CrawlPlan, float, float | None]] = []
+    start_limit = limit_si("REQ-MOT-004")
+    for n, s in enumerate(sessions_of(record)):
+        if not s.crawl or s.t_accepted is None:
+            continue
+        try:
+            plan = plan_of(record, s)
+        except ValueError as exc:
+            log.warning("%s: no prediction for session %d: %s", record.scenario, n + 1, exc)
+            continue
+        t_acc = s.t_accepted
+        appr = approach_s(record, plan, t_acc)
+        lo, hi = t_acc - 0.005, t_acc + appr + start_limit
+        stop_at = [x for x in (s.t_stop_command, s.t_left_running) if x is not None]
+        fit_end = min(stop_at) if stop_at else math.inf
+
+        def coarse(t0: float, p: CrawlPlan = plan, end: float = fit_end) -> float:
+            return _cost(record, p, t0, end, 10)
+
+        def fine(t0: float, p: CrawlPlan = plan, end: float = fit_end) -> float:
+            return _cost(record, p, t0, end, 1)
+
+        free = _argmin(coarse, lo, hi + LATE_SEARCH_S, 0.01)
+        free = _argmin(fine, free - 0.012, free + 0.012, 0.0005)
+        used = min(max(free, lo), hi)
+        end: float | None = None
+        how = "to its natural end"
+        if s.t_stop_command is not None and s.t_stop_command >= used:
+            t_stop = s.t_stop_command
+            window = (t_stop, t_stop + STOP_SLACK_S)
+            delta = _fit_stop(record, lambda s=s: plan_of(record, s), used, window, None)
+            plan.request_stop(delta - used)
+            how = f"stopped at t={delta:.4f} s (STOP sent at {t_stop:.4f} s)"
+        elif s.t_left_running is not None and s.left_for == int(State.STOPPING):
+            t_rep = s.t_left_running
+            ramp = nominal_si("REQ-SAFE-010")
+            natural = used + plan.stop_time_s
+            if t_rep < natural - 0.05:  # a safety stop, not the end of the repetitions
+                window = (t_rep - SAFETY_REPORT_SLACK_S, t_rep)
+                delta = _fit_stop(record, lambda s=s: plan_of(record, s), used, window, ramp)
+                plan.request_stop(delta - used, ramp)
+                how = f"safety stop at t={delta:.4f} s (reported at {t_rep:.4f} s)"
+                end = _first_state_after(record, t_rep, (State.FAULT, State.ESTOP_LATCHED))
+        elif s.t_left_running is not None:  # straight to fault or e-stop: no ramp to predict
+            end = s.t_left_running
+            first = _first_event_after(record, used)
+            if first is not None:
+                end = min(end, first)
+            how = f"ended at t={end:.4f} s ({_state_name(s.left_for)})"
+        record.alignment.append(
+            {
+                "session": n + 1,
+                "mode": s.mode.name.lower(),
+                "speed": s.speed,
+                "repetitions": s.repetitions,
+                "t_command_s": s.t_command,
+                "t_accepted_s": t_acc,
+                "approach_s": appr,
+                "window_s": [lo, hi],
+                "start_s": free,
+                "start_used_s": used,
+                "late_s": max(0.0, free - hi),
+                "end": how,
+            }
+        )
+        out.append((plan, used, end))
+    return out
+
+
+def _fit_stop(
+    record: RunRecord,
+    make: Any,
+    t0: float,
+    window: tuple[float, float],
+    ramp: float | None,
+) -> float:
+    """The bench time in ``window`` at which the stop ramp best fits the measured joints
+    (``make()`` builds a fresh plan of the session)."""
+    span = (ramp if ramp is not None else nominal_si("REQ-MOT-005")) + 0.3
+
+    def cost(t_stop: float) -> float:
+        p = make()
+        p.request_stop(t_stop - t0, ramp)
+        t = record.t_s
+        m = (t >= window[0]) & (t <= window[1] + span)
+        if m.sum() < 3:
+            return math.inf
+        err = 0.0
+        for k, side in enumerate(("left", "right")):
+            q, _, _ = p.joints(t[m] - t0, k)
+            d = q - record.sides[side].q_meas_rad[m]
+            err += float(np.nanmean(d * d))
+        return err
+
+    return _argmin(cost, window[0], window[1], 0.0005)
+
+
+def _first_state_after(record: RunRecord, t: float, states: tuple[State, ...]) -> float | None:
+    tl = record.timeline
+    hit = np.flatnonzero((tl.t_s >= t) & np.isin(tl.state, [int(x) for x in states]))
+    return float(tl.t_s[hit[0]]) if hit.size else None
+
+
+def _first_event_after(record: RunRecord, t: float) -> float | None:
+    from bench.scenario.record import BUS_FAULT_START, DRIVE_FAULT, ESTOP_PRESS
+
+    evs = [e.t_s for e in record.events_of(ESTOP_PRESS, DRIVE_FAULT, BUS_FAULT_START) if e.t_s > t]
+    return min(evs) if evs else None
+
+
+def _state_name(v: int | None) -> str:
+    if v is None or v not in State._value2member_map_:
+        return f"state {v}"
+    return State(v).name.lower()

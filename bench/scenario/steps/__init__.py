@@ -1,0 +1,73 @@
+"""Step kinds of a scenario: one module each, registered by name.
+
+A step kind is one file: its typed step (a frozen dataclass), its JSON-Schema fragment, how the
+loader builds it from YAML (``parse``) and what the runner does with it (``run``). The loader and
+the runner look kinds up in :data:`STEP_KINDS`; ``bench/schemas/scenario.schema.json`` is
+generated from the fragments (``python -m bench.scenario.schema``). Adding a step kind is a new
+module here, one line in :data:`MODULES`, and its test.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:
+    from bench.device.model import Device
+    from bench.scenario.errors import ScenarioSemanticError
+    from bench.scenario.model import Step
+    from bench.scenario.runner import ScenarioRun
+    from bench.yamlio import KeyPath
+
+
+class ParseContext(Protocol):
+    """What a step or check kind's ``parse`` may ask of the loader (the loader implements it)."""
+
+    device: Device
+    binding: Any  # the scenario's protocol binding (None where it cannot be read)
+
+    def err(self, msg: str, *kp: str | int) -> ScenarioSemanticError: ...
+
+
+Parse = Callable[[ParseContext, int, "int | None", dict[str, Any], "KeyPath"], "Step"]
+Run = Callable[["ScenarioRun", Any], None]
+
+
+@dataclass(frozen=True)
+class StepKind:
+    """One step kind: the YAML key, its schema fragment, its parse and its run."""
+
+    name: str
+    schema: Mapping[str, Any]
+    parse: Parse
+    run: Run
+    #: other schema definitions the fragment refers to (``#/$defs/NAME``)
+    defs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    #: whether the step waits (for the scenario's time budget): seconds it may block
+    blocks_s: Callable[[Any], float] = field(default=lambda step: 0.0)
+
+
+#: the step modules, in the order the schema lists them
+MODULES = ("setup", "hmi", "wait", "effort", "inject", "expect")
+STEP_KINDS: dict[str, StepKind] = {}
+
+
+def register(kind: StepKind) -> StepKind:
+    if kind.name in STEP_KINDS:
+        raise ValueError(f"step kind '{kind.name}' is registered twice")
+    STEP_KINDS[kind.name] = kind
+    return kind
+
+
+def load_all() -> dict[str, StepKind]:
+    """Every step kind (importing the modules registers them)."""
+    for m in MODULES:
+        importlib.import_module(f"{__name__}.{m}")
+    return STEP_KINDS
+
+
+def kind_of(name: str) -> StepKind:
+    load_all()
+    return STEP_KINDS[name]
