@@ -361,13 +361,14 @@ class _Builder:
                 continue
             params = {}
             k.parse(self, {}, params, ("checks",))
+            line = self.doc.line(("checks",)) or self.doc.line(("name",))
             out.append(
                 Check(
                     k.name,
                     k.name_of(params),
                     MappingProxyType(params),
                     len(out),
-                    None,
+                    line,
                     k.requirements(params),
                     implicit=True,
                 )

@@ -90,14 +90,13 @@ def build() -> dict[str, Any]:
         "maxProperties": 1,
     }
     for ck in check_kinds.values():
-        defs[f"check_{ck.name}"] = dict(ck.schema)
+        # a check without parameters may be written with no body at all (``- tracking:``)
+        defs[f"check_{ck.name}"] = {**ck.schema, "type": ["object", "null"]}
     defs["check"] = {
         "type": "object",
         "additionalProperties": False,
         "description": "one whole-run check: a mapping with exactly one key, the check kind",
-        "properties": {
-            n: {"oneOf": [{"$ref": f"#/$defs/check_{n}"}, {"type": "null"}]} for n in check_kinds
-        },
+        "properties": {n: {"$ref": f"#/$defs/check_{n}"} for n in check_kinds},
         "minProperties": 1,
         "maxProperties": 1,
     }

@@ -65,6 +65,7 @@ def test_report_json_content(tmp_path: Path) -> None:
         "failed": 1,
         "interrupted": 0,
         "errors": 0,
+        "not_applicable": 0,
     }
     first, second = data["scenarios"]
     assert first["name"] == "passive_sync" and first["passed"] is True
@@ -79,6 +80,7 @@ def test_report_json_content(tmp_path: Path) -> None:
         "line": 25,
         "requirements": [],
         "t_s": None,
+        "verdict": "pass",
     }
     for key, value in {
         "sim_time_s": 52.0,

@@ -15,13 +15,20 @@ from typing import Any
 
 import numpy as np
 
-from bench.controller.states import Mode, State
 from bench.device import load_device
 from bench.device.model import Device
 from bench.kinematics import fk
 from bench.kinematics.session import BendPlan, CrawlPlan
+from bench.protocol import Mode, State
 from bench.scenario.model import Check
-from bench.scenario.record import Limits, RecordBuilder, RunRecord, SideSample, TailSample
+from bench.scenario.record import (
+    CommandSeries,
+    Limits,
+    RecordBuilder,
+    RunRecord,
+    SideSample,
+    TailSample,
+)
 
 START_S = 1.0
 DT_S = 0.005
@@ -133,14 +140,26 @@ def stopping_record(
     stop: str,
     stop_delay_s: float = 0.02,
     controlled: bool = False,
+    commands_off: bool = True,
+    fault: int | None = None,
+    ramp_s: float = 0.5,
 ) -> RunRecord:
-    """A sync crawl with an event at ``event_t``; ``stop``: "disable" (drives off and the
-    handles frozen after the delay), "ramp" (controller STOPPING after the delay, the plan's stop
-    ramp), or "ignore" (nothing changes)."""
+    """A sync crawl with an event at ``event_t`` and what the controller sent:
+
+    ``stop``: "disable" (after the delay: the drives commanded off when ``commands_off``, the
+    handles frozen, the controller in estop_latched or fault), "ramp" (after the delay: the
+    controller reports stopping, the crawl ramps down over ``ramp_s`` along its path, then fault
+    with ``fault``), or "ignore" (nothing changes). The controller's setpoints are enabled every
+    5 ms until then, the stepper's every 10 ms; the bench's HMI heartbeat every 100 ms until the
+    event."""
+    from bench.protocol import DriveCommand, StepperCommand
+
     rec, plan = crawl_record(repetitions=2, tail_s=0.0)
     dev = device()
     t = rec.t_s
     t_stop = event_t + stop_delay_s
+    off_at = math.inf
+    tl = rec.timeline
     if stop == "disable":
         after = t >= t_stop
         for s in rec.sides.values():
@@ -150,12 +169,17 @@ def stopping_record(
             s.handle_speed_m_s[after] = 0.0
             s.drives_enabled[after] = False
             s.predicted[after] = False
-        tl = rec.timeline
         tl.state[tl.t_s >= t_stop] = (
             State.ESTOP_LATCHED if event_kind == "estop_press" else State.FAULT
         )
+        if fault is None and event_kind == "estop_press":
+            fault = 1  # FaultCode.ESTOP
+        if fault is not None:
+            tl.fault[tl.t_s >= t_stop] = fault
+        if commands_off:
+            off_at = t_stop
     elif stop == "ramp":
-        plan.request_stop(t_stop - START_S)
+        plan.request_stop(t_stop - START_S, ramp_s)
         tp = np.clip(t - START_S, 0.0, None)
         for i, s in enumerate(rec.sides.values()):
             q = plan.joints(tp, i)[0]
@@ -164,8 +188,24 @@ def stopping_record(
             s.handle_pose[:] = fk(dev.arm, q)
             v = np.gradient(s.handle_pose[:, :2], t, axis=0)
             s.handle_speed_m_s[:] = np.hypot(v[:, 0], v[:, 1])
-        tl = rec.timeline
         tl.state[(tl.t_s >= t_stop) & (tl.state == State.RUNNING)] = State.STOPPING
+        t_fault = t_stop + ramp_s + 0.15
+        tl.state[tl.t_s >= t_fault] = State.FAULT
+        tl.fault[tl.t_s >= t_fault] = int(fault) if fault is not None else 0
+        if commands_off:
+            off_at = t_fault
+    cycle = np.arange(0.0, float(t[-1]), DT_S)
+    for axis in ("left.handle_x", "left.handle_z", "left.handle_phi", "right.handle_x",
+                 "right.handle_z", "right.handle_phi"):  # fmt: skip
+        cmd = np.where(cycle >= off_at, int(DriveCommand.DISABLE_VOLTAGE),
+                       int(DriveCommand.ENABLE_OPERATION))  # fmt: skip
+        pos = np.full(len(cycle), 0.5 if "phi" in axis else 1.0)
+        rec.commands[axis] = CommandSeries(cycle + 1e-4, cmd, pos, np.zeros(len(cycle)))
+    slow = np.arange(0.0, float(t[-1]), 2 * DT_S)
+    cmd = np.where(slow >= off_at, int(StepperCommand.DISABLE), int(StepperCommand.ENABLE))
+    rec.commands["tail.bend"] = CommandSeries(slow + 1e-4, cmd, np.zeros(len(slow)),
+                                              np.zeros(len(slow)))  # fmt: skip
+    rec.frames_tx["HMI_Heartbeat"] = np.arange(0.0, event_t + 1e-9, 0.1)
     rec.events.append(_event(event_t, event_kind))
     return rec
 
@@ -173,7 +213,7 @@ def stopping_record(
 def _event(t: float, kind: str) -> Any:
     from bench.scenario.record import Event
 
-    info = {"node": "HMI"} if kind.startswith("heartbeat") else {}
+    info = {"node": "HMI", "message": "HMI_Heartbeat"} if kind.startswith("heartbeat") else {}
     return Event(t, kind, kind, info)
 
 

@@ -145,12 +145,12 @@ def test_schema_id_and_enums_match_the_code() -> None:
 
 
 def test_schema_bus_fault_kinds_match_the_can_layer() -> None:
-    faults = pytest.importorskip("bench.canbus.faults")
+    from bench.canbus import faults
+
     assert _schema()["$defs"]["bus_fault"]["properties"]["kind"]["enum"] == list(faults.KINDS)
 
 
 def test_bus_fault_becomes_a_fault_spec(tmp_path: Path) -> None:
-    faults = pytest.importorskip("bench.canbus.faults")
     p = _write(
         tmp_path,
         BASE + "  - inject:\n      bus_fault: {kind: delay, message: HMI_Heartbeat, "
@@ -160,7 +160,7 @@ def test_bus_fault_becomes_a_fault_spec(tmp_path: Path) -> None:
     step = s.steps[2]
     assert isinstance(step, BusFaultStep)
     assert step.fault.delay_s == pytest.approx(0.02)
-    spec = faults.FaultSpec(**step.fault.fault_spec_kwargs(start_s=3.0))
+    spec = step.fault.fault_spec(start_s=3.0)
     assert (spec.kind, spec.start_s, spec.end_s) == ("delay", 3.0, 3.5)
 
 
@@ -190,7 +190,11 @@ def test_objects_are_typed_frozen_si_and_line_marked() -> None:
     assert isinstance(wait, WaitStep) and wait.until is not None and wait.until.cycles == 1
     assert [c.name for c in s.checks][:2] == ["ik_consistency.left", "ik_consistency.right"]
     assert s.checks[0].line == _line_of(path, "side: left")
-    assert s.check("range_of_motion").params["tol_rad"] == pytest.approx(math.radians(0.5))
+    assert "tol_rad" not in s.check("range_of_motion").params  # the requirement's limit
+    assert s.check("range_of_motion").requirements == ("REQ-ROM-001",)
+    assert s.check("phase").params["expected_rad"] == pytest.approx(math.pi)
+    implicit = {c.name for c in s.checks if c.implicit}
+    assert {"tracking", "conformance", "cycle_times", "stop_ramp", "setup"} <= implicit
     assert s.check("final_state").params["state"] is State.READY
     assert (s.firmware, s.clock, s.bus, s.seed, s.timeout_s) == (
         "reference",

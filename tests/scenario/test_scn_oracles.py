@@ -20,11 +20,10 @@ from scn_synth import (
     stopping_record,
 )
 
-from bench.controller.states import FaultCode, Mode, State
 from bench.device.model import JointRanges, Range
+from bench.protocol import FaultCode, Mode, State
 from bench.scenario import load_scenario
 from bench.scenario import oracles as O
-from bench.scenario.model import BusFault
 from bench.scenario.record import (
     BUS_FAULT_END,
     BUS_FAULT_START,
@@ -33,6 +32,7 @@ from bench.scenario.record import (
     Rejection,
     RunRecord,
 )
+from bench.scenario.steps.inject import BusFault
 
 ROOT = Path(__file__).resolve().parents[2]
 DEG = math.pi / 180.0
@@ -49,7 +49,9 @@ def alternating() -> RunRecord:
 
 
 def judge(rec: RunRecord, kind: str, **params: object):  # noqa: ANN201
-    return O.judge_check(rec, check(kind, **params))
+    """The check's result; of a per-side check, the first failing side (else the first)."""
+    results = O.judge_check(rec, check(kind, **params))
+    return next((r for r in results if not r.passed), results[0])
 
 
 def assert_fails(result, *fragments: str) -> None:  # noqa: ANN001
@@ -65,7 +67,10 @@ def assert_fails(result, *fragments: str) -> None:  # noqa: ANN001
 def test_passive_sync_scenario_passes_a_good_run(sync: RunRecord) -> None:
     (scenario,) = load_scenario(ROOT / "scenarios" / "passive_sync.yaml")
     results = O.judge(sync, scenario)
-    assert [r.name for r in results] == [c.name for c in scenario.checks]
+    names = [r.name for r in results]
+    for c in scenario.checks:
+        if not c.implicit:  # per-side checks answer once per side
+            assert any(n == c.name or n.startswith(c.name + ".") for n in names), c.name
     bad = [r.describe() for r in results if not r.passed]
     assert not bad, bad
     assert all(r.line is not None for r in results)
@@ -76,13 +81,13 @@ def test_every_schema_check_kind_has_an_oracle() -> None:
 
     schema = json.loads((ROOT / "bench" / "schemas" / "scenario.schema.json").read_text())
     kinds = set(schema["$defs"]["check"]["properties"])
-    assert kinds == set(O.ORACLES)
+    assert kinds == set(O.load_all())
 
 
 def test_unknown_kind_and_a_crashing_oracle_fail_without_raising(sync: RunRecord) -> None:
-    r = O.judge_check(sync, check("no_such_check"))
+    (r,) = O.judge_check(sync, check("no_such_check"))
     assert not r.passed and "no oracle" in r.message
-    r = judge(sync, "tracking")  # max_rad missing: the oracle raises inside
+    r = judge(sync, "jtraj_case")  # qa_rad missing: the oracle raises inside
     assert not r.passed and "the oracle failed" in r.message
 
 
@@ -121,7 +126,8 @@ def test_tracking_needs_predictions(sync: RunRecord) -> None:
         for k, v in sync.sides.items()
     }
     r = judge(rec, "tracking", max_rad=DEG, side="both")
-    assert_fails(r, "no samples to compare", "no predicted samples")
+    assert_fails(r, "no samples to compare", "no crawl session was predicted")
+    assert r.verdict == "not judged"
 
 
 # -- timing ----------------------------------------------------------------------------------
@@ -161,11 +167,11 @@ def test_cycle_count(sync: RunRecord) -> None:
 def test_range_of_motion_drives_past_the_rom() -> None:
     rom = JointRanges(Range(60 * DEG, 130 * DEG), Range(35 * DEG, 85 * DEG), Range(0, 45 * DEG))
     rec, _ = crawl_record(rom=rom)
-    assert judge(rec, "range_of_motion", tol_rad=0.0).passed
+    assert judge(rec, "range_of_motion").passed
     # the firmware ignores the ROM: the measured shoulder swings 10 deg further
     s = rec.sides["right"]
     s.q_meas_rad[:, 0] = s.q_meas_rad[:, 0] + 10 * DEG * np.sign(s.q_meas_rad[:, 0] - 95 * DEG)
-    r = judge(rec, "range_of_motion", tol_rad=0.0)
+    r = judge(rec, "range_of_motion")
     assert_fails(r, "right shoulder", "outside [60.0, 130.0] deg", "> tolerance 0.5 deg")
     assert r.value is not None and 3.5 < r.value < 4.5
     r = judge(rec, "range_of_motion", tol_rad=5 * DEG)
@@ -174,11 +180,11 @@ def test_range_of_motion_drives_past_the_rom() -> None:
 
 def test_velocity_limit() -> None:
     rec, _ = crawl_record()
-    assert judge(rec, "velocity_limit", tol_pct=0.0).passed
+    assert judge(rec, "velocity_limit").passed
     s = rec.sides["left"]
     k = int(np.searchsorted(rec.t_s, 5.0))
     s.q_meas_rad[k:, 1] += 3 * DEG  # a 3 deg jump of the elbow in one sample
-    r = judge(rec, "velocity_limit", tol_pct=10.0)
+    r = judge(rec, "velocity_limit", max_pct=110.0)
     assert_fails(r, "left elbow", "deg/s", "> 110%")
 
 
@@ -186,7 +192,9 @@ def test_velocity_limit_without_a_limit_fails() -> None:
     rec, _ = crawl_record()
     rec.limits.joint_velocity_limit_rad_s[:] = np.nan
     rec.limits.tail_velocity_limit_rad_s = math.nan
-    assert_fails(judge(rec, "velocity_limit", tol_pct=0.0), "no velocity limit")
+    r = judge(rec, "velocity_limit")
+    assert_fails(r, "no joint or stage speed to judge")
+    assert not r.judged
 
 
 # -- tail stage ------------------------------------------------------------------------------
@@ -213,67 +221,14 @@ def test_lost_steps() -> None:
 # -- reactions -------------------------------------------------------------------------------
 
 
-def test_estop_reaction_disable_passes_and_ignored_fails() -> None:
-    good = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.02)
-    r = judge(good, "reaction", event="estop", max_s=0.05)
-    assert r.passed, r.message
-    assert r.value is not None and 15 <= r.value <= 30 and r.unit == "ms"
-    slow = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.2)
-    assert_fails(judge(slow, "reaction", event="estop", max_s=0.05), "> limit 50 ms")
-    ignored = stopping_record("estop_press", 5.0, stop="ignore")
-    r = judge(ignored, "reaction", event="estop", max_s=0.05)
-    assert_fails(
-        r,
-        "after estop_press at t=5.000 s (controller running -> stopping at +44000 ms) > limit",
-        "handles kept moving at up to",
-        "the drives stayed enabled",
-    )
-
-
-def test_estop_power_cut_alone_is_not_the_firmware_reacting() -> None:
-    rec = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.01)
-    tl = rec.timeline
-    tl.state[tl.t_s >= 5.02] = State.FAULT  # latched a drive fault, never saw the e-stop
-    r = judge(rec, "reaction", event="estop", max_s=0.05)
-    assert_fails(
-        r,
-        "the machine stopped (drives disabled",
-        "controller never reported estop_latched",
-        "(controller running -> fault at +20 ms)",
-    )
-    tl.state[tl.t_s >= 5.04] = State.ESTOP_LATCHED  # latched, late
-    r = judge(rec, "reaction", event="estop", max_s=0.03)
-    assert_fails(r, "and the controller reported estop_latched", "> limit 30 ms")
-
-
-def test_heartbeat_loss_controlled_stop_and_ignored() -> None:
-    good = stopping_record("heartbeat_loss_start", 5.0, stop="ramp", stop_delay_s=0.3)
-    r = judge(good, "reaction", event="heartbeat_loss", max_s=0.5)
-    assert r.passed, r.message
-    assert "controller reported stopping" in r.message
-    ignored = stopping_record("heartbeat_loss_start", 5.0, stop="ignore")
-    r = judge(ignored, "reaction", event="heartbeat_loss", max_s=0.5)
-    assert_fails(r, "after heartbeat_loss_start at t=5.000 s > limit 500 ms", "kept moving")
-
-
-def test_controlled_stop_reported_but_handles_keep_moving() -> None:
-    rec = stopping_record("heartbeat_loss_start", 5.0, stop="ignore")
-    tl = rec.timeline
-    tl.state[(tl.t_s >= 5.1) & (tl.state == State.RUNNING)] = State.STOPPING
-    r = judge(rec, "reaction", event="heartbeat_loss", max_s=0.5)
-    assert_fails(r, "controller reported stopping 100 ms", "but the handles stopped 4")
-
-
-def test_force_cap_event_found_from_the_forces() -> None:
-    rec = stopping_record("force_cap_exceeded", 5.0, stop="ramp", stop_delay_s=0.05)
-    rec.events.clear()
-    k = int(np.searchsorted(rec.t_s, 5.0))
-    rec.sides["right"].handle_force_N[k : k + 100] = 300.0
-    r = judge(rec, "reaction", event="force_cap", max_s=0.1)
-    assert r.passed, r.message
-    rec.events.clear()
-    rec.limits.force_cap_N = math.nan
-    assert_fails(judge(rec, "reaction", event="force_cap", max_s=0.1), "no force_cap_exceeded")
+def test_reaction_results_are_each_of_the_events_requirements() -> None:
+    rec = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.02)
+    results = O.judge_check(rec, check("reaction", event="estop"))
+    by = {r.name: r for r in results}
+    assert set(by) == {"reaction.disable", "reaction.report", "reaction.still"}
+    assert by["reaction.disable"].requirements == ("REQ-SAFE-001",)
+    assert by["reaction.still"].requirements == ("REQ-SAFE-003",)
+    assert all(r.passed and r.unit == "ms" and r.t_s == 5.0 for r in results), results
 
 
 # -- the bus ---------------------------------------------------------------------------------
@@ -357,7 +312,7 @@ def test_jtraj_case_paper_and_a_broken_jtraj(monkeypatch: pytest.MonkeyPatch) ->
     (scenario,) = load_scenario(ROOT / "scenarios" / "paper_validation.yaml")
     c = next(c for c in scenario.checks if c.kind == "jtraj_case")
     rec, _ = crawl_record(speed=2.0)
-    r = O.judge_check(rec, c)
+    (r,) = O.judge_check(rec, c)
     assert r.passed, r.message
     assert "21 samples over 2 s" in r.message
 
@@ -368,8 +323,10 @@ def test_jtraj_case_paper_and_a_broken_jtraj(monkeypatch: pytest.MonkeyPatch) ->
         qdd = (q1 - q0) * (6 - 12 * s) / np.max(t) ** 2
         return q, qd, qdd
 
-    monkeypatch.setattr(O, "jtraj", cubic)
-    r = O.judge_check(rec, c)
+    from bench.scenario.oracles import kinematic
+
+    monkeypatch.setattr(kinematic, "jtraj", cubic)
+    (r,) = O.judge_check(rec, c)
     assert not r.passed
     assert "differs from the quintic" in r.message and "boundary acceleration" in r.message
 

@@ -59,7 +59,7 @@ def scenario_text(name: str, *, marked: bool = True, grid: bool = False) -> str:
         lines += ['  - hmi: {command: start, mode: passive_sync, speed: "${speed}"}']
     else:
         lines += ["steps:", "  - hmi: {command: setup}", "  - wait: {for_s: 1}"]
-    lines += ["checks:", "  - tracking: {max_deg: 1.0}", "  - final_state: {state: ready}"]
+    lines += ["checks:", "  - tracking: {max_deg: 0.05}", "  - final_state: {state: ready}"]
     return (SCHEMA_LINE if marked else "") + "\n".join(lines) + "\n"
 
 
@@ -117,7 +117,7 @@ def test_passing_and_failing_items_name_the_check_and_yaml_line(bench_dir: pytes
             "*scenario bad_tracking failed (lib/bad_tracking.yaml:2)",
             "lib/bad_tracking.yaml:8: tracking: 1.42 deg (limit 1 deg); tracking: max |q_meas -"
             " q_pred| = 1.42 deg",
-            "    | - tracking: {max_deg: 1.0}",
+            "    | - tracking: {max_deg: 0.05}",
             "lib/bad_tracking.yaml:9: final_state: *",
         ]
     )

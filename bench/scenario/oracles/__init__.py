@@ -73,7 +73,9 @@ CHECK_KINDS: dict[str, CheckKind] = {}
 
 def register(*kinds: CheckKind) -> None:
     for k in kinds:
-        if k.name in CHECK_KINDS:
+        old = CHECK_KINDS.get(k.name)
+        # a module imported again (a test's fresh sys.modules) registers its kinds again
+        if old is not None and old.judge.__module__ != k.judge.__module__:
             raise ValueError(f"check kind '{k.name}' is registered twice")
         CHECK_KINDS[k.name] = k
 

@@ -179,8 +179,9 @@ def e2e(record: RunRecord, check: Check) -> CheckResult:
             f"caught: the controller never reported fault e2e (last fault {last}) and the "
             f"bench rejected none of its frames"
         )
-    if not injected and not unexpected:
-        return not_judged(check, "e2e: no end-to-end fault was injected", "frames")
+    seen = sum(len(v) for k, v in record.frames.items() if _from_controller(record, k))
+    if not injected and not rej and not seen:
+        return not_judged(check, "e2e: no controller frame received, no fault injected", "frames")
     passed = not problems
     msg = (
         f"e2e: no unexpected CRC/counter rejection ({len(rej)} inside fault windows); "

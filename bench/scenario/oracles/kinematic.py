@@ -23,6 +23,7 @@ from bench.scenario.oracles.common import (
     DEG,
     limit,
     no_looser,
+    not_judged,
     notes,
     result,
     sides_of,
@@ -50,8 +51,8 @@ def _per_side(
         name = check.name if check.get("side", "both") != "both" else f"{check.name}.{side}"
         w = worst(err, record)
         if w is None:
-            msg = f"not judged: {what}.{side}: no samples to compare" + notes([note])
-            out.append(result(check, None, lim, "deg", False, msg, name=name))
+            msg = f"{what}.{side}: no samples to compare" + notes([note])
+            out.append(not_judged(check, msg, "deg", name=name))
             continue
         value, joint, t, _ = w
         v = value * DEG
@@ -111,17 +112,8 @@ def fk_check(record: RunRecord, check: Check) -> list[CheckResult]:
         s = record.sides[side]
         ok = np.isfinite(s.handle_pose).all(axis=1) & np.isfinite(s.q_meas_rad).all(axis=1)
         if not ok.any():
-            out.append(
-                result(
-                    check,
-                    None,
-                    lim,
-                    "mm",
-                    False,
-                    f"not judged: fk.{side}: no samples with joints and a handle pose",
-                    name=name,
-                )
-            )
+            msg = f"fk.{side}: no samples with joints and a handle pose"
+            out.append(not_judged(check, msg, "mm", name=name))
             continue
         p = fk(record.arm, s.q_meas_rad[ok])[:, :2]
         d = np.hypot(*(p - s.handle_pose[ok, :2]).T)

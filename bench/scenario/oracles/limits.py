@@ -279,8 +279,6 @@ def _stretches(t: Any, on: Any, cycle: float) -> list[tuple[int, int, float]]:
 def _parse_tol(rid: str, key: str) -> Any:
     def parse(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
         params.setdefault("side", "both")
-        if key in params and not params[key]:
-            params.pop(key)  # an explicit 0 used to mean "the default"
         no_looser(ctx, body, params, key, rid, kp)
 
     return parse

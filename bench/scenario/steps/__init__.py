@@ -55,7 +55,9 @@ STEP_KINDS: dict[str, StepKind] = {}
 
 
 def register(kind: StepKind) -> StepKind:
-    if kind.name in STEP_KINDS:
+    old = STEP_KINDS.get(kind.name)
+    # a module imported again (a test's fresh sys.modules) registers its kind again
+    if old is not None and old.run.__module__ != kind.run.__module__:
         raise ValueError(f"step kind '{kind.name}' is registered twice")
     STEP_KINDS[kind.name] = kind
     return kind

@@ -111,7 +111,6 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
             raise ctx.err(
                 f"'{key}' only goes with mode '{needed.name.lower()}' (mode is {have})", *kp, key
             )
-    _check_protocol_range(ctx, body, kp)
     rom = _rom(ctx, body["rom_deg"], (*kp, "rom_deg")) if "rom_deg" in body else None
     b = si(body)
     bend = b.get("bend_rad")
@@ -124,6 +123,7 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
                 *kp,
                 "bend_deg",
             )
+    _check_protocol_range(ctx, body, kp)
     return HmiStep(
         i,
         line,

@@ -12,4 +12,4 @@ steps:
   - hmi: {command: start, mode: passive_sync, speed: "${speed}"}
   - wait: {for_s: 5}
 checks:
-  - tracking: {max_deg: 1.0}
+  - tracking: {max_deg: 0.05}

@@ -8,4 +8,4 @@ steps:
   - hmi: {command: start, mode: passive_sync, speed: 1.0}
   - wait: {for_s: 5}
 checks:
-  - reaction: {event: estop, max_ms: 50}  # <- here
+  - reaction: {event: estop}  # <- here

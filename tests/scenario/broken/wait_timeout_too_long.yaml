@@ -8,4 +8,4 @@ steps:
   - hmi: {command: start, mode: passive_sync, speed: 1.0}
   - wait: {for_s: 5}
 checks:
-  - tracking: {max_deg: 1.0}
+  - tracking: {max_deg: 0.05}

@@ -10,4 +10,4 @@ steps:
   - wait: {for_s: 5}
   - wait: {for_s: 20}
 checks:
-  - tracking: {max_deg: 1.0}
+  - tracking: {max_deg: 0.05}

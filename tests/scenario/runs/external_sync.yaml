@@ -16,9 +16,9 @@ steps:
   - expect: {state: running, within_ms: 200}
   - wait: {until: ready, timeout_s: 40}
 checks:
-  - ik_consistency: {max_deg: 1.0}
-  - fk: {max_mm: 2.0}
-  - phase: {expected_deg: 0, tol_deg: 2}
+  - ik_consistency: {}
+  - fk: {}
+  - phase: {expected_deg: 0}
   - cycle_count: {expected: 1}
   - e2e: {}
   - final_state: {state: ready, fault: none}

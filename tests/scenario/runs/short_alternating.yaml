@@ -11,7 +11,7 @@ steps:
   - expect: {state: running, within_ms: 100}
   - wait: {until: ready, timeout_s: 40}
 checks:
-  - tracking: {max_deg: 1.0}
-  - phase: {expected_deg: 180, tol_deg: 2}
+  - tracking: {}
+  - phase: {expected_deg: 180}
   - range_of_motion: {}
   - final_state: {state: ready, fault: none}

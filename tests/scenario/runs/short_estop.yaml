@@ -12,5 +12,5 @@ steps:
   - inject: {estop: press}
   - wait: {for_s: 0.5}
 checks:
-  - reaction: {event: estop, max_ms: 100}
+  - reaction: {event: estop}
   - final_state: {state: estop_latched, fault: estop}

@@ -12,8 +12,8 @@ steps:
   - hmi: {command: stop}
   - wait: {until: ready, timeout_s: 10}
 checks:
-  - tracking: {max_deg: 1.0}
-  - ik_consistency: {max_deg: 1.0}
-  - cycle_times: {tol_pct: 10}
+  - tracking: {}
+  - ik_consistency: {}
+  - cycle_times: {}
   - e2e: {}
   - final_state: {state: ready, fault: none}

@@ -1,0 +1,122 @@
+"""The safety reactions judge what the firmware commanded and reported, not only what the
+machine did: each fails on a synthetic run where the firmware is slow, mute or wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scn_synth import check, stopping_record
+
+from bench.protocol import FaultCode, State
+from bench.report.results import CheckResult
+from bench.scenario import oracles as O
+from bench.scenario.record import RunRecord
+
+
+def _results(rec: RunRecord, event: str) -> dict[str, CheckResult]:
+    got = O.judge_check(rec, check("reaction", event=event))
+    return {r.name.removeprefix("reaction."): r for r in got}
+
+
+def test_estop_a_prompt_firmware_passes_every_part() -> None:
+    r = _results(stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.02), "estop")
+    assert all(x.passed for x in r.values()), [x.message for x in r.values()]
+    assert 19 <= (r["disable"].value or 0) <= 21
+
+
+def test_estop_a_slow_disable_fails_against_req_safe_001() -> None:
+    r = _results(stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.04), "estop")
+    assert not r["disable"].passed
+    assert "commanded off 40 ms after the e-stop at t=5.000 s > limit 30 ms" in r["disable"].message
+
+
+def test_estop_ignored_fails_disable_report_and_still() -> None:
+    r = _results(stopping_record("estop_press", 5.0, stop="ignore"), "estop")
+    for part in ("disable", "report"):
+        assert not r[part].passed and "never happened" in r[part].message, r[part].message
+    # the handles stop only at the session's natural end, 45 s later
+    assert not r["still"].passed and "> limit 100 ms" in r["still"].message
+
+
+def test_estop_power_cut_alone_is_not_the_firmware_reacting() -> None:
+    """The STO stops the machine whatever the firmware does: a firmware that keeps commanding
+    enabled drives and never reports the e-stop fails, though the handles are still."""
+    rec = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.01, commands_off=False)
+    rec.timeline.state[rec.timeline.t_s >= 5.0] = State.RUNNING
+    r = _results(rec, "estop")
+    assert r["still"].passed
+    assert not r["disable"].passed and "commanded off never happened" in r["disable"].message
+    assert not r["report"].passed and "estop_latched (fault estop) reported never" in (
+        r["report"].message
+    )
+
+
+def test_estop_reported_with_the_wrong_fault_code_fails() -> None:
+    rec = stopping_record("estop_press", 5.0, stop="disable", fault=int(FaultCode.DRIVE_FAULT))
+    assert not _results(rec, "estop")["report"].passed
+
+
+def test_heartbeat_loss_timed_from_the_last_heartbeat() -> None:
+    # the last HMI heartbeat went out at t=5.0; a 0.3 s watchdog reports 300 ms later
+    good = stopping_record("heartbeat_loss_start", 5.0, stop="ramp", stop_delay_s=0.3,
+                           fault=int(FaultCode.HMI_HEARTBEAT))  # fmt: skip
+    r = _results(good, "heartbeat_loss")
+    assert r["detect"].passed and r["detect"].requirements == ("REQ-SAFE-004",), r["detect"].message
+    assert r["stop"].passed, r["stop"].message
+    slow = stopping_record("heartbeat_loss_start", 5.0, stop="ramp", stop_delay_s=0.4,
+                           fault=int(FaultCode.HMI_HEARTBEAT))  # fmt: skip
+    assert not _results(slow, "heartbeat_loss")["detect"].passed
+
+
+def test_heartbeat_loss_ending_in_the_wrong_fault_fails() -> None:
+    rec = stopping_record("heartbeat_loss_start", 5.0, stop="ramp", stop_delay_s=0.3,
+                          fault=int(FaultCode.DRIVE_HEARTBEAT))  # fmt: skip
+    d = _results(rec, "heartbeat_loss")["detect"]
+    assert not d.passed and "expected hmi_heartbeat" in d.message
+
+
+def test_heartbeat_loss_ignored_fails() -> None:
+    r = _results(stopping_record("heartbeat_loss_start", 5.0, stop="ignore"), "heartbeat_loss")
+    # the only stop is the session's natural end, 44 s later, and it ends in ready, not fault
+    d = r["detect"]
+    assert not d.passed and "> limit 330 ms" in d.message and "never reported fault" in d.message
+
+
+def test_a_stop_reported_while_the_handles_keep_moving_fails_req_safe_010() -> None:
+    rec = stopping_record("heartbeat_loss_start", 5.0, stop="ignore")
+    tl = rec.timeline
+    tl.state[(tl.t_s >= 5.1) & (tl.state == State.RUNNING)] = State.STOPPING
+    r = _results(rec, "heartbeat_loss")
+    assert not r["stop"].passed and r["stop"].requirements == ("REQ-SAFE-010",)
+
+
+def test_force_cap_event_found_from_the_forces() -> None:
+    rec = stopping_record("force_cap_exceeded", 5.0, stop="ramp", stop_delay_s=0.01,
+                          fault=int(FaultCode.FORCE_CAP))  # fmt: skip
+    rec.events.clear()
+    k = int(np.searchsorted(rec.t_s, 5.0))
+    rec.sides["right"].handle_force_N[k : k + 100] = 300.0
+    r = _results(rec, "force_cap")
+    assert r["detect"].passed and r["stop"].passed, [x.message for x in r.values()]
+    late = stopping_record("force_cap_exceeded", 5.0, stop="ramp", stop_delay_s=0.06,
+                           fault=int(FaultCode.FORCE_CAP))  # fmt: skip
+    assert not _results(late, "force_cap")["detect"].passed
+
+
+def test_no_event_is_not_judged_and_never_passes() -> None:
+    rec = stopping_record("estop_press", 5.0, stop="ignore")
+    rec.events.clear()
+    (r,) = O.judge_check(rec, check("reaction", event="drive_fault"))
+    assert not r.passed and not r.judged and r.verdict == "not judged"
+
+
+@pytest.mark.parametrize("state", [State.FAULT, State.ESTOP_LATCHED])
+def test_drives_disabled_in_fault_and_estop(state: State) -> None:
+    rec = stopping_record("estop_press", 5.0, stop="disable", stop_delay_s=0.02)
+    rec.timeline.state[rec.timeline.t_s >= 5.02] = state
+    (good,) = O.judge_check(rec, check("drives_disabled"))
+    assert good.passed, good.message
+    bad = stopping_record("estop_press", 5.0, stop="disable", commands_off=False)
+    bad.timeline.state[bad.timeline.t_s >= 5.02] = state
+    (r,) = O.judge_check(bad, check("drives_disabled"))
+    assert not r.passed and "not off while in fault/e-stop" in r.message and r.unit == "frames"
