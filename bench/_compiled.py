@@ -58,6 +58,10 @@ COMPILED: tuple[str, ...] = (
     "bench.nodes.stepper",
     "bench.plant.readings",
     "bench.plant.drives",
+    "bench.plant.params",
+    "bench.plant.world",
+    "bench.plant.stepping",
+    "bench.plant.truth",
     "bench.plant.pybullet_plant",
 )
 DIGEST_FILE = "_compiled.json"

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from bench.device.model import Device, Range, ServoDrive
+from bench.device.model import Device, Range, ServoDrive, SetupAxis
 from bench.errors import PlantError
 
 SIDES = ("left", "right")
@@ -31,6 +31,10 @@ TRUNK_ON_SUPPORT_FRACTION = (0.081 + 0.355) / (0.081 + 0.355 + 0.142)
 SUPPORT_SLED_MASS_FRACTION = 0.25  # of machine.abdominal_support.mass_kg; the rest is the pad
 SEGMENT_RADIUS_FRACTION = 0.15  # limb segment radius / length, for axial inertia and visuals
 KNEE_PAD_Y_FRACTION = 0.25  # |Y| of a knee pad as a fraction of the bed width
+PAD_THICKNESS_M = 0.08  # abdominal support pad
+TRUNK_HALF_THICKNESS_M = 0.10  # the trunk's half depth: the chain base is its mid-plane
+# the wrist and elbow turn about -Y, so their joint values are the chain's q3 and q2
+PATIENT_HINGE_AXIS = (0.0, -1.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -197,113 +201,184 @@ def handle_plane_y(device: Device) -> float:
     return hsw
 
 
+def slide(
+    name: str,
+    parent: str,
+    child: str,
+    xyz: tuple[float, float, float],
+    axis: tuple[float, float, float],
+    travel: Range,
+    effort: float,
+    speed: float,
+) -> JointSpec:
+    """A prismatic joint moving ``child`` along ``axis`` within ``travel`` (m)."""
+    return JointSpec(
+        name, "prismatic", parent, child, xyz, axis, travel.min, travel.max, effort, speed
+    )
+
+
+def hinge(
+    name: str,
+    parent: str,
+    child: str,
+    xyz: tuple[float, float, float],
+    axis: tuple[float, float, float],
+    travel: Range,
+    effort: float = 0.0,
+    speed: float = 0.0,
+    damping: float = 0.0,
+) -> JointSpec:
+    """A revolute joint turning ``child`` about ``axis`` within ``travel`` (rad); a patient's
+    joint has no effort or speed limit, only its ``damping``."""
+    return JointSpec(
+        name, "revolute", parent, child, xyz, axis, travel.min, travel.max, effort, speed, damping
+    )
+
+
+def fixed(name: str, parent: str, child: str, xyz: tuple[float, float, float]) -> JointSpec:
+    return JointSpec(name, "fixed", parent, child, xyz)
+
+
+class _Tree:
+    """Links and joints in tree order, as the section builders add them."""
+
+    def __init__(self) -> None:
+        self.links: list[LinkSpec] = []
+        self.joints: list[JointSpec] = []
+
+    def add(self, link: LinkSpec, joint: JointSpec | None = None) -> None:
+        self.links.append(link)
+        if joint is not None:
+            self.joints.append(joint)
+
+
+@dataclass(frozen=True)
+class _BodyMasses:
+    """The patient's mass outside the limbs, split between the support and the tail stage."""
+
+    trunk: float  # on the abdominal support (head, thorax, abdomen)
+    pelvis: float  # on the tail stage
+    leg: float  # one leg (thigh + shank)
+
+
+def _body_masses(device: Device) -> _BodyMasses:
+    p = device.patient
+    arm_mass = sum(p.segment_mass_kg(s) for s in ("upper_arm", "forearm", "hand"))
+    leg_mass = p.segment_mass_kg("thigh") + p.segment_mass_kg("shank")
+    rest_mass = p.body_mass_kg - 2.0 * arm_mass - 2.0 * leg_mass
+    if rest_mass <= 0.0:
+        raise PlantError(f"patient {p.name}: segment mass fractions leave no trunk mass")
+    trunk_mass = TRUNK_ON_SUPPORT_FRACTION * rest_mass
+    return _BodyMasses(trunk_mass, rest_mass - trunk_mass, leg_mass)
+
+
 def build_layout(device: Device) -> Layout:
     """The whole tree for ``device`` and its patient (machine and patient together)."""
-    m = device.machine
-    p = device.patient
-    seg = p.segments
-    bed, sup, hnd, knee, tail, drv = (
-        m.bed,
-        m.abdominal_support,
-        m.handle,
-        m.knee_pad,
-        m.tail,
-        m.drives,
-    )
     y_plane = handle_plane_y(device)
+    masses = _body_masses(device)
+    tree = _Tree()
+    tree.add(_machine_base(device, y_plane))
+    _add_bed_lift(tree, device)
+    _add_abdominal_support(tree, device)
+    _add_trunk(tree, device, masses.trunk)
+    _add_tail(tree, device, masses)
+    shoulder_in_trunk: dict[str, tuple[float, float, float]] = {}
+    shoulder_in_upper_arm: dict[str, tuple[float, float, float]] = {}
+    planes: dict[str, float] = {}
+    for side, sy in zip(SIDES, (1.0, -1.0), strict=True):
+        y = sy * y_plane
+        planes[side] = y
+        _add_handle(tree, device, side, sy, y)
+        _add_arm(tree, device, side)
+        shoulder_in_trunk[side] = (device.patient.abdomen_to_shoulder_m, y, 0.0)
+        shoulder_in_upper_arm[side] = (-device.patient.upper_arm_m, 0.0, 0.0)
+    return Layout(
+        name=device.name,
+        links=tuple(tree.links),
+        joints=tuple(tree.joints),
+        shoulder_in_trunk=shoulder_in_trunk,
+        shoulder_in_upper_arm=shoulder_in_upper_arm,
+        handle_plane_y=planes,
+    )
 
-    links: list[LinkSpec] = []
-    joints: list[JointSpec] = []
 
-    def add(link: LinkSpec, joint: JointSpec | None = None) -> None:
-        links.append(link)
-        if joint is not None:
-            joints.append(joint)
-
-    # --- fixed base: floor plate, handle rails and masts are drawn on the carriages ----------
-    add(
-        LinkSpec(
-            "machine_base",
-            None,
-            (
-                Visual(
-                    "box",
-                    (bed.length_m, bed.width_m, 0.04),
-                    (0.5 * bed.length_m, 0.0, 0.02),
-                    material="frame",
-                ),
-                Visual(
-                    "box",
-                    (0.12, 0.12, bed.lift_m.min),
-                    (0.15, 0.0, 0.5 * bed.lift_m.min),
-                    material="frame",
-                ),
-                Visual(
-                    "box",
-                    (0.12, 0.12, bed.lift_m.min),
-                    (bed.length_m - 0.15, 0.0, 0.5 * bed.lift_m.min),
-                    material="frame",
-                ),
-            )
-            + tuple(
-                Visual(
-                    "box",
-                    (hnd.travel_x_m.span + 0.2, 0.06, 0.04),
-                    (hnd.travel_x_m.centre, sy * y_plane, 0.06),
-                    material="steel",
-                )
-                for sy in (1.0, -1.0)
+def _machine_base(device: Device, y_plane: float) -> LinkSpec:
+    """The fixed base: floor plate, bed-lift columns and the handle rails."""
+    bed, hnd = device.machine.bed, device.machine.handle
+    column = (0.12, 0.12, bed.lift_m.min)
+    return LinkSpec(
+        "machine_base",
+        None,
+        (
+            Visual(
+                "box",
+                (bed.length_m, bed.width_m, 0.04),
+                (0.5 * bed.length_m, 0.0, 0.02),
+                material="frame",
+            ),
+            Visual("box", column, (0.15, 0.0, 0.5 * bed.lift_m.min), material="frame"),
+            Visual(
+                "box", column, (bed.length_m - 0.15, 0.0, 0.5 * bed.lift_m.min), material="frame"
             ),
         )
+        + tuple(
+            Visual(
+                "box",
+                (hnd.travel_x_m.span + 0.2, 0.06, 0.04),
+                (hnd.travel_x_m.centre, sy * y_plane, 0.06),
+                material="steel",
+            )
+            for sy in (1.0, -1.0)
+        ),
     )
-    # --- bed lift ----------------------------------------------------------------------------
+
+
+def _add_bed_lift(tree: _Tree, device: Device) -> None:
+    m = device.machine
+    bed = m.bed
     frame_size = (bed.length_m, bed.width_m, 0.08)
-    add(
+    tree.add(
         LinkSpec(
             "bed_frame",
             _box_inertial(bed.frame_mass_kg, frame_size, (0.5 * bed.length_m, 0.0, -0.04)),
             _bed_frame_visuals(bed.length_m, bed.width_m, m.tail.pivot_x_m),
         ),
-        JointSpec(
-            "bed_lift",
-            "prismatic",
-            "machine_base",
-            "bed_frame",
-            (0.0, 0.0, 0.0),
-            (0.0, 0.0, 1.0),
-            bed.lift_m.min,
-            bed.lift_m.max,
-            m.setup_axes.bed_lift.max_force_N,
-            m.setup_axes.bed_lift.max_speed_m_s,
-        ),
+        _setup_slide("bed_lift", "machine_base", "bed_frame", (0.0, 0.0, 1.0), bed.lift_m, device),
     )
-    # --- abdominal support: fore-aft sled, height column, pad --------------------------------
+
+
+def _setup_slide(
+    name: str,
+    parent: str,
+    child: str,
+    axis: tuple[float, float, float],
+    travel: Range,
+    device: Device,
+) -> JointSpec:
+    """A setup axis (machine.setup_axes.<name>) at the parent's origin."""
+    sa: SetupAxis = getattr(device.machine.setup_axes, name)
+    return slide(name, parent, child, (0.0, 0.0, 0.0), axis, travel, sa.max_force_N,
+                 sa.max_speed_m_s)  # fmt: skip
+
+
+def _add_abdominal_support(tree: _Tree, device: Device) -> None:
+    """Fore-aft sled, height column and pad."""
+    sup = device.machine.abdominal_support
     sled_mass = SUPPORT_SLED_MASS_FRACTION * sup.mass_kg
     sled_size = (0.30, 0.40, 0.04)
-    add(
+    tree.add(
         LinkSpec(
             "support_sled",
             _box_inertial(sled_mass, sled_size, (0.0, 0.0, 0.02)),
             (Visual("box", sled_size, (0.0, 0.0, 0.02), material="steel"),),
         ),
-        JointSpec(
-            "support_fore_aft",
-            "prismatic",
-            "bed_frame",
-            "support_sled",
-            (0.0, 0.0, 0.0),
-            (1.0, 0.0, 0.0),
-            sup.fore_aft_m.min,
-            sup.fore_aft_m.max,
-            m.setup_axes.support_fore_aft.max_force_N,
-            m.setup_axes.support_fore_aft.max_speed_m_s,
+        _setup_slide(
+            "support_fore_aft", "bed_frame", "support_sled", (1.0, 0.0, 0.0), sup.fore_aft_m, device
         ),
     )
-    pad_thickness = 0.08
-    pad_size = (0.35, 0.45, pad_thickness)
-    trunk_half_thickness = 0.10
-    pad_z = sup.pivot_offset_m - trunk_half_thickness - 0.5 * pad_thickness
-    add(
+    pad_size = (0.35, 0.45, PAD_THICKNESS_M)
+    pad_z = sup.pivot_offset_m - TRUNK_HALF_THICKNESS_M - 0.5 * PAD_THICKNESS_M
+    tree.add(
         LinkSpec(
             "abdominal_support",
             _box_inertial(sup.mass_kg - sled_mass, pad_size, (0.0, 0.0, pad_z)),
@@ -317,33 +392,25 @@ def build_layout(device: Device) -> Layout:
                 ),
             ),
         ),
-        JointSpec(
+        _setup_slide(
             "support_height",
-            "prismatic",
             "support_sled",
             "abdominal_support",
-            (0.0, 0.0, 0.0),
             (0.0, 0.0, 1.0),
-            sup.height_m.min,
-            sup.height_m.max,
-            m.setup_axes.support_height.max_force_N,
-            m.setup_axes.support_height.max_speed_m_s,
+            sup.height_m,
+            device,
         ),
     )
-    # --- patient trunk resting on the support; its frame is the chain frame P's origin -------
-    body = p.body_mass_kg
-    arm_mass = sum(p.segment_mass_kg(s) for s in ("upper_arm", "forearm", "hand"))
-    leg_mass = p.segment_mass_kg("thigh") + p.segment_mass_kg("shank")
-    rest_mass = body - 2.0 * arm_mass - 2.0 * leg_mass
-    if rest_mass <= 0.0:
-        raise PlantError(f"patient {p.name}: segment mass fractions leave no trunk mass")
-    trunk_mass = TRUNK_ON_SUPPORT_FRACTION * rest_mass
-    pelvis_mass = rest_mass - trunk_mass
+
+
+def _add_trunk(tree: _Tree, device: Device, trunk_mass: float) -> None:
+    """The patient's trunk resting on the support; its frame is the chain frame P's origin."""
+    p = device.patient
     l1 = p.abdomen_to_shoulder_m
-    trunk_size = (l1 + 0.15, 2.0 * p.half_shoulder_width_m, 2.0 * trunk_half_thickness)
+    trunk_size = (l1 + 0.15, 2.0 * p.half_shoulder_width_m, 2.0 * TRUNK_HALF_THICKNESS_M)
     trunk_com = (0.5 * (l1 - 0.15), 0.0, 0.0)
     head_r = 0.1
-    add(
+    tree.add(
         LinkSpec(
             "patient_trunk",
             _box_inertial(trunk_mass, trunk_size, trunk_com),
@@ -357,18 +424,74 @@ def build_layout(device: Device) -> Layout:
                 Visual("sphere", (head_r,), (l1 + 0.05 + head_r, 0.0, 0.02), material="skin"),
             ),
         ),
-        JointSpec(
+        fixed(
             "trunk_rest",
-            "fixed",
             "abdominal_support",
             "patient_trunk",
-            (0.0, 0.0, sup.pivot_offset_m),
+            (0.0, 0.0, device.machine.abdominal_support.pivot_offset_m),
         ),
     )
-    # --- tail lateral-bend stage with the pelvis and the knee pads ---------------------------
-    stage_r = 0.25
-    pad_x_home = knee.home_x_m - tail.pivot_x_m
+
+
+def _add_tail(tree: _Tree, device: Device, masses: _BodyMasses) -> None:
+    """The tail lateral-bend stage with the pelvis, the knee pads and the legs."""
+    m, p = device.machine, device.patient
+    bed, knee, tail, st = m.bed, m.knee_pad, m.tail, m.stepper
+    legs = _leg_model(device, masses.leg)
+    stage_izz = max(tail.stage_inertia_kgm2 - legs.attached_izz, 0.05)
+    stage_izz += stepper_reflected_inertia(device)
+    stage_inertial = Inertial(
+        tail.stage_mass_kg, (0.0, 0.0, 0.02), 0.6 * stage_izz, 0.6 * stage_izz, stage_izz
+    )
+    stage_speed = st.max_step_rate_hz / (st.steps_per_rev * st.microsteps) * 2 * math.pi
+    stage_speed /= tail.gear_ratio
+    tree.add(
+        LinkSpec(
+            "tail_stage",
+            stage_inertial,
+            (Visual("cylinder", (0.25, 0.04), (0.0, 0.0, 0.02), material="drive"),),
+        ),
+        hinge(
+            "tail_bend",
+            "bed_frame",
+            "tail_stage",
+            (tail.pivot_x_m, 0.0, 0.0),
+            (0.0, 0.0, 1.0),
+            tail.bend_rad,
+            st.holding_torque_Nm * tail.gear_ratio,
+            stage_speed,
+        ),
+    )
+    pelvis_size = (0.25, 2.0 * 0.8 * p.half_shoulder_width_m, 0.2)
+    pelvis_com = (0.1, 0.0, knee.height_above_frame_m + 0.1)
+    tree.add(
+        LinkSpec(
+            "patient_pelvis",
+            _box_inertial(masses.pelvis, pelvis_size, pelvis_com),
+            (Visual("box", pelvis_size, pelvis_com, material="cloth"),),
+        ),
+        fixed("pelvis_rest", "tail_stage", "patient_pelvis", (0.0, 0.0, 0.04)),
+    )
     knee_y = KNEE_PAD_Y_FRACTION * bed.width_m
+    for side, sy in zip(SIDES, (1.0, -1.0), strict=True):
+        _add_knee_pad_and_leg(tree, device, side, sy * knee_y, legs)
+
+
+@dataclass(frozen=True)
+class _Legs:
+    """One leg in the knee-pad frame (thigh headward to the hip, shank footward)."""
+
+    mass: float
+    com_x: float
+    izz_own: float  # about its own centre of mass, vertical axis
+    attached_izz: float  # both legs and knee pads about the bend axis, at home
+
+
+def _leg_model(device: Device, leg_mass: float) -> _Legs:
+    m, p = device.machine, device.patient
+    seg, knee, tail = p.segments, m.knee_pad, m.tail
+    pad_x_home = knee.home_x_m - tail.pivot_x_m
+    knee_y = KNEE_PAD_Y_FRACTION * m.bed.width_m
     # the device's stage inertia includes the patient's legs: subtract what the tree adds
     thigh_l, shank_l = p.thigh_m, p.shank_m
     m_thigh, m_shank = p.segment_mass_kg("thigh"), p.segment_mass_kg("shank")
@@ -387,297 +510,225 @@ def build_layout(device: Device) -> Layout:
         + leg_mass * ((pad_x_home + leg_com_x) ** 2 + knee_y**2)
         + knee.mass_kg * (pad_x_home**2 + knee_y**2)
     )
-    stage_izz = max(tail.stage_inertia_kgm2 - attached, 0.05) + stepper_reflected_inertia(device)
-    stage_inertial = Inertial(
-        tail.stage_mass_kg,
-        (0.0, 0.0, 0.02),
-        0.6 * stage_izz,
-        0.6 * stage_izz,
-        stage_izz,
-    )
-    add(
-        LinkSpec(
-            "tail_stage",
-            stage_inertial,
-            (Visual("cylinder", (stage_r, 0.04), (0.0, 0.0, 0.02), material="drive"),),
-        ),
-        JointSpec(
-            "tail_bend",
-            "revolute",
-            "bed_frame",
-            "tail_stage",
-            (tail.pivot_x_m, 0.0, 0.0),
-            (0.0, 0.0, 1.0),
-            tail.bend_rad.min,
-            tail.bend_rad.max,
-            m.stepper.holding_torque_Nm * tail.gear_ratio,
-            m.stepper.max_step_rate_hz
-            / (m.stepper.steps_per_rev * m.stepper.microsteps)
-            * 2
-            * math.pi
-            / tail.gear_ratio,
-        ),
-    )
-    pelvis_size = (0.25, 2.0 * 0.8 * p.half_shoulder_width_m, 0.2)
-    pelvis_com = (0.1, 0.0, knee.height_above_frame_m + 0.1)
-    add(
-        LinkSpec(
-            "patient_pelvis",
-            _box_inertial(pelvis_mass, pelvis_size, pelvis_com),
-            (Visual("box", pelvis_size, pelvis_com, material="cloth"),),
-        ),
-        JointSpec("pelvis_rest", "fixed", "tail_stage", "patient_pelvis", (0.0, 0.0, 0.04)),
-    )
+    return _Legs(leg_mass, leg_com_x, leg_izz_own, attached)
+
+
+def _add_knee_pad_and_leg(tree: _Tree, device: Device, side: str, y: float, legs: _Legs) -> None:
+    """A knee pad carriage on the tail stage (belt-driven: its joint has the belt's limits)."""
+    m, p = device.machine, device.patient
+    knee, tail, drv = m.knee_pad, m.tail, m.drives
     knee_size = (0.14, 0.12, 0.05)
-    for side, sy in zip(SIDES, (1.0, -1.0), strict=True):
-        add(
-            LinkSpec(
-                f"{side}_knee_pad",
-                _box_inertial(knee.mass_kg, knee_size, (0.0, 0.0, 0.0)),
-                (Visual("box", knee_size, (0.0, 0.0, 0.0), material="pad"),),
+    tree.add(
+        LinkSpec(
+            f"{side}_knee_pad",
+            _box_inertial(knee.mass_kg, knee_size, (0.0, 0.0, 0.0)),
+            (Visual("box", knee_size, (0.0, 0.0, 0.0), material="pad"),),
+        ),
+        slide(
+            f"{side}_knee_pad",
+            "tail_stage",
+            f"{side}_knee_pad",
+            (-tail.pivot_x_m, y, knee.height_above_frame_m),
+            (1.0, 0.0, 0.0),
+            knee.travel_x_m,
+            servo_effort_limit(drv.handle_x) / knee.belt_ratio,
+            servo_speed_limit(drv.handle_x) * knee.belt_ratio,
+        ),
+    )
+    thigh_l, shank_l = p.thigh_m, p.shank_m
+    leg_r = SEGMENT_RADIUS_FRACTION * thigh_l * 0.6
+    tree.add(
+        LinkSpec(
+            f"{side}_leg",
+            Inertial(
+                legs.mass,
+                (legs.com_x, 0.0, leg_r + 0.025),
+                0.5 * legs.mass * leg_r * leg_r,
+                legs.izz_own,
+                legs.izz_own,
             ),
-            JointSpec(
-                f"{side}_knee_pad",
-                "prismatic",
-                "tail_stage",
-                f"{side}_knee_pad",
-                (-tail.pivot_x_m, sy * knee_y, knee.height_above_frame_m),
-                (1.0, 0.0, 0.0),
-                knee.travel_x_m.min,
-                knee.travel_x_m.max,
-                servo_effort_limit(drv.handle_x) / knee.belt_ratio,
-                servo_speed_limit(drv.handle_x) * knee.belt_ratio,
-            ),
-        )
-        leg_r = SEGMENT_RADIUS_FRACTION * thigh_l * 0.6
-        add(
-            LinkSpec(
-                f"{side}_leg",
-                Inertial(
-                    leg_mass,
-                    (leg_com_x, 0.0, leg_r + 0.025),
-                    0.5 * leg_mass * leg_r * leg_r,
-                    leg_izz_own,
-                    leg_izz_own,
+            (
+                Visual(
+                    "cylinder",
+                    (leg_r, thigh_l),
+                    (0.5 * thigh_l, 0.0, leg_r + 0.025),
+                    (0.0, math.pi / 2, 0.0),
+                    "cloth",
                 ),
-                (
-                    Visual(
-                        "cylinder",
-                        (leg_r, thigh_l),
-                        (0.5 * thigh_l, 0.0, leg_r + 0.025),
-                        (0.0, math.pi / 2, 0.0),
-                        "cloth",
-                    ),
-                    Visual(
-                        "cylinder",
-                        (0.8 * leg_r, shank_l),
-                        (-0.5 * shank_l, 0.0, leg_r + 0.025),
-                        (0.0, math.pi / 2, 0.0),
-                        "skin",
-                    ),
+                Visual(
+                    "cylinder",
+                    (0.8 * leg_r, shank_l),
+                    (-0.5 * shank_l, 0.0, leg_r + 0.025),
+                    (0.0, math.pi / 2, 0.0),
+                    "skin",
                 ),
             ),
-            JointSpec(
-                f"{side}_knee_rest", "fixed", f"{side}_knee_pad", f"{side}_leg", (0.0, 0.0, 0.0)
-            ),
-        )
-    # --- handle mechanisms with the arms hanging from the grips ------------------------------
-    shoulder_in_trunk: dict[str, tuple[float, float, float]] = {}
-    shoulder_in_upper_arm: dict[str, tuple[float, float, float]] = {}
-    planes: dict[str, float] = {}
-    l2, l3, l4 = p.upper_arm_m, p.forearm_m, p.wrist_to_grip_m
+        ),
+        fixed(f"{side}_knee_rest", f"{side}_knee_pad", f"{side}_leg", (0.0, 0.0, 0.0)),
+    )
+
+
+def _add_handle(tree: _Tree, device: Device, side: str, sy: float, y: float) -> None:
+    """A handle mechanism in the plane Y = ``y``: X carriage, Z carriage (mast), grip (phi)."""
+    hnd, drv = device.machine.handle, device.machine.drives
     mast_h = hnd.travel_z_m.max - hnd.travel_z_m.min
-    for side, sy in zip(SIDES, (1.0, -1.0), strict=True):
-        y = sy * y_plane
-        planes[side] = y
-        xc_mass = hnd.carriage_x_mass_kg + reflected_inertia(drv.handle_x)
-        xc_size = (0.20, 0.08, 0.08)
-        add(
-            LinkSpec(
-                f"{side}_handle_x_carriage",
-                _box_inertial(xc_mass, xc_size, (0.0, 0.0, 0.08)),
-                (
-                    Visual("box", xc_size, (0.0, 0.0, 0.08), material="drive"),
-                    Visual(
-                        "box",
-                        (0.05, 0.05, mast_h),
-                        (0.0, sy * 0.06, hnd.travel_z_m.centre),
-                        material="steel",
-                    ),
+    xc_mass = hnd.carriage_x_mass_kg + reflected_inertia(drv.handle_x)
+    xc_size = (0.20, 0.08, 0.08)
+    tree.add(
+        LinkSpec(
+            f"{side}_handle_x_carriage",
+            _box_inertial(xc_mass, xc_size, (0.0, 0.0, 0.08)),
+            (
+                Visual("box", xc_size, (0.0, 0.0, 0.08), material="drive"),
+                Visual(
+                    "box",
+                    (0.05, 0.05, mast_h),
+                    (0.0, sy * 0.06, hnd.travel_z_m.centre),
+                    material="steel",
                 ),
             ),
-            JointSpec(
-                f"{side}_handle_x",
-                "prismatic",
-                "machine_base",
-                f"{side}_handle_x_carriage",
-                (0.0, y, 0.0),
-                (1.0, 0.0, 0.0),
-                hnd.travel_x_m.min,
-                hnd.travel_x_m.max,
-                servo_effort_limit(drv.handle_x),
-                servo_speed_limit(drv.handle_x),
+        ),
+        _servo_slide(side, "handle_x", "machine_base", (0.0, y, 0.0), (1.0, 0.0, 0.0), device),
+    )
+    zc_mass = hnd.carriage_z_mass_kg + reflected_inertia(drv.handle_z)
+    zc_size = (0.10, 0.06, 0.12)
+    tree.add(
+        LinkSpec(
+            f"{side}_handle_z_carriage",
+            _box_inertial(zc_mass, zc_size, (0.0, sy * 0.06, 0.0)),
+            (Visual("box", zc_size, (0.0, sy * 0.06, 0.0), material="drive"),),
+        ),
+        _servo_slide(
+            side, "handle_z", f"{side}_handle_x_carriage", (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), device
+        ),
+    )
+    grip_len = 0.12
+    r = hnd.grip_radius_m
+    gm = hnd.grip_mass_kg
+    g_axial = 0.5 * gm * r * r
+    g_trans = gm * (3 * r * r + grip_len**2) / 12.0
+    g_rot = reflected_inertia(drv.handle_phi)
+    tree.add(
+        LinkSpec(
+            f"{side}_grip",
+            # the reflected rotor inertia turns with phi (about y); x and z are raised so the
+            # tensor stays physical (ixx + izz >= iyy); they only load constrained directions
+            Inertial(
+                gm, (0.0, 0.0, 0.0), g_trans + 0.5 * g_rot, g_axial + g_rot, g_trans + 0.5 * g_rot
             ),
-        )
-        zc_mass = hnd.carriage_z_mass_kg + reflected_inertia(drv.handle_z)
-        zc_size = (0.10, 0.06, 0.12)
-        add(
-            LinkSpec(
-                f"{side}_handle_z_carriage",
-                _box_inertial(zc_mass, zc_size, (0.0, sy * 0.06, 0.0)),
-                (Visual("box", zc_size, (0.0, sy * 0.06, 0.0), material="drive"),),
-            ),
-            JointSpec(
-                f"{side}_handle_z",
-                "prismatic",
-                f"{side}_handle_x_carriage",
-                f"{side}_handle_z_carriage",
-                (0.0, 0.0, 0.0),
-                (0.0, 0.0, 1.0),
-                hnd.travel_z_m.min,
-                hnd.travel_z_m.max,
-                servo_effort_limit(drv.handle_z),
-                servo_speed_limit(drv.handle_z),
-            ),
-        )
-        grip_len = 0.12
-        r = hnd.grip_radius_m
-        gm = hnd.grip_mass_kg
-        g_axial = 0.5 * gm * r * r
-        g_trans = gm * (3 * r * r + grip_len**2) / 12.0
-        g_rot = reflected_inertia(drv.handle_phi)
-        add(
-            LinkSpec(
-                f"{side}_grip",
-                # the reflected rotor inertia turns with phi (about y); x and z are raised so the
-                # tensor stays physical (ixx + izz >= iyy); they only load constrained directions
-                Inertial(
-                    gm,
-                    (0.0, 0.0, 0.0),
-                    g_trans + 0.5 * g_rot,
-                    g_axial + g_rot,
-                    g_trans + 0.5 * g_rot,
-                ),
-                (
-                    Visual(
-                        "cylinder", (r, grip_len), (0.0, 0.0, 0.0), (math.pi / 2, 0.0, 0.0), "grip"
-                    ),
-                ),
-            ),
-            JointSpec(
-                f"{side}_handle_phi",
-                "revolute",
-                f"{side}_handle_z_carriage",
-                f"{side}_grip",
-                (0.0, 0.0, 0.0),
-                (0.0, 1.0, 0.0),
-                hnd.phi_rad.min,
-                hnd.phi_rad.max,
-                servo_effort_limit(drv.handle_phi),
-                servo_speed_limit(drv.handle_phi),
-            ),
-        )
-        # the hand is rigid with the grip: wrist at -l4 along the grip's x (direction phi in P)
-        hand_in = _segment_inertial(
-            p.segment_mass_kg("hand"),
-            p.hand_m,
-            seg.hand.com_fraction,
-            seg.hand.gyration_fraction,
-            1.0,
-        )
-        hand_in = Inertial(
-            hand_in.mass, (hand_in.com[0] - l4, 0.0, 0.0), hand_in.ixx, hand_in.iyy, hand_in.izz
-        )
-        add(
-            LinkSpec(
-                f"{side}_hand",
-                hand_in,
-                (
-                    Visual(
-                        "box",
-                        (p.hand_m, 0.03, 0.08),
-                        (0.5 * p.hand_m - l4, 0.0, 0.0),
-                        material="skin",
-                    ),
+            (Visual("cylinder", (r, grip_len), (0.0, 0.0, 0.0), (math.pi / 2, 0.0, 0.0), "grip"),),
+        ),
+        hinge(
+            f"{side}_handle_phi",
+            f"{side}_handle_z_carriage",
+            f"{side}_grip",
+            (0.0, 0.0, 0.0),
+            (0.0, 1.0, 0.0),
+            hnd.phi_rad,
+            servo_effort_limit(drv.handle_phi),
+            servo_speed_limit(drv.handle_phi),
+        ),
+    )
+
+
+def _servo_slide(
+    side: str,
+    axis: str,
+    parent: str,
+    xyz: tuple[float, float, float],
+    direction: tuple[float, float, float],
+    device: Device,
+) -> JointSpec:
+    """A handle servo axis (``handle_x`` or ``handle_z``) with its drive's limits."""
+    drive: ServoDrive = getattr(device.machine.drives, axis)
+    travel: Range = getattr(device.machine.handle, f"travel_{axis[-1]}_m")
+    return slide(
+        f"{side}_{axis}",
+        parent,
+        f"{side}_{axis}_carriage",
+        xyz,
+        direction,
+        travel,
+        servo_effort_limit(drive),
+        servo_speed_limit(drive),
+    )
+
+
+def _add_arm(tree: _Tree, device: Device, side: str) -> None:
+    """The arm hanging from the grip: hand (rigid with the grip), wrist, forearm, elbow, upper
+    arm. The hand's wrist end is at -l4 along the grip's x (direction phi in P)."""
+    p = device.patient
+    seg = p.segments
+    l2, l3, l4 = p.upper_arm_m, p.forearm_m, p.wrist_to_grip_m
+    lim = p.joint_limits_rad
+    dmp = p.joint_damping_Nms_per_rad
+    hand_in = _segment_inertial(
+        p.segment_mass_kg("hand"), p.hand_m, seg.hand.com_fraction, seg.hand.gyration_fraction, 1.0
+    )
+    hand_in = Inertial(
+        hand_in.mass, (hand_in.com[0] - l4, 0.0, 0.0), hand_in.ixx, hand_in.iyy, hand_in.izz
+    )
+    tree.add(
+        LinkSpec(
+            f"{side}_hand",
+            hand_in,
+            (
+                Visual(
+                    "box", (p.hand_m, 0.03, 0.08), (0.5 * p.hand_m - l4, 0.0, 0.0), material="skin"
                 ),
             ),
-            JointSpec(
-                f"{side}_hand_grip", "fixed", f"{side}_grip", f"{side}_hand", (0.0, 0.0, 0.0)
-            ),
-        )
-        fa = _segment_inertial(
-            p.segment_mass_kg("forearm"),
-            l3,
-            1.0 - seg.forearm.com_fraction,
-            seg.forearm.gyration_fraction,
-            -1.0,
-        )
-        lim = p.joint_limits_rad
-        dmp = p.joint_damping_Nms_per_rad
-        add(
-            LinkSpec(
-                f"{side}_forearm",
-                fa,
-                (_rod_x(-l3, 0.0, SEGMENT_RADIUS_FRACTION * l3, "skin"),),
-            ),
-            JointSpec(
-                f"{side}_wrist",
-                "revolute",
-                f"{side}_hand",
-                f"{side}_forearm",
-                (-l4, 0.0, 0.0),
-                (0.0, -1.0, 0.0),
-                lim.wrist.min,
-                lim.wrist.max,
-                0.0,
-                0.0,
-                dmp.wrist,
-            ),
-        )
-        ua = _segment_inertial(
-            p.segment_mass_kg("upper_arm"),
-            l2,
-            1.0 - seg.upper_arm.com_fraction,
-            seg.upper_arm.gyration_fraction,
-            -1.0,
-        )
-        add(
-            LinkSpec(
-                f"{side}_upper_arm",
-                ua,
-                (
-                    _rod_x(-l2, 0.0, SEGMENT_RADIUS_FRACTION * l2, "cloth"),
-                    Visual(
-                        "sphere",
-                        (SEGMENT_RADIUS_FRACTION * l2 * 1.2,),
-                        (-l2, 0.0, 0.0),
-                        material="cloth",
-                    ),
+        ),
+        fixed(f"{side}_hand_grip", f"{side}_grip", f"{side}_hand", (0.0, 0.0, 0.0)),
+    )
+    fa = _segment_inertial(
+        p.segment_mass_kg("forearm"),
+        l3,
+        1.0 - seg.forearm.com_fraction,
+        seg.forearm.gyration_fraction,
+        -1.0,
+    )
+    tree.add(
+        LinkSpec(f"{side}_forearm", fa, (_rod_x(-l3, 0.0, SEGMENT_RADIUS_FRACTION * l3, "skin"),)),
+        hinge(
+            f"{side}_wrist",
+            f"{side}_hand",
+            f"{side}_forearm",
+            (-l4, 0.0, 0.0),
+            PATIENT_HINGE_AXIS,
+            lim.wrist,
+            damping=dmp.wrist,
+        ),
+    )
+    ua = _segment_inertial(
+        p.segment_mass_kg("upper_arm"),
+        l2,
+        1.0 - seg.upper_arm.com_fraction,
+        seg.upper_arm.gyration_fraction,
+        -1.0,
+    )
+    tree.add(
+        LinkSpec(
+            f"{side}_upper_arm",
+            ua,
+            (
+                _rod_x(-l2, 0.0, SEGMENT_RADIUS_FRACTION * l2, "cloth"),
+                Visual(
+                    "sphere",
+                    (SEGMENT_RADIUS_FRACTION * l2 * 1.2,),
+                    (-l2, 0.0, 0.0),
+                    material="cloth",
                 ),
             ),
-            JointSpec(
-                f"{side}_elbow",
-                "revolute",
-                f"{side}_forearm",
-                f"{side}_upper_arm",
-                (-l3, 0.0, 0.0),
-                (0.0, -1.0, 0.0),
-                lim.elbow.min,
-                lim.elbow.max,
-                0.0,
-                0.0,
-                dmp.elbow,
-            ),
-        )
-        shoulder_in_trunk[side] = (l1, y, 0.0)
-        shoulder_in_upper_arm[side] = (-l2, 0.0, 0.0)
-    return Layout(
-        name=device.name,
-        links=tuple(links),
-        joints=tuple(joints),
-        shoulder_in_trunk=shoulder_in_trunk,
-        shoulder_in_upper_arm=shoulder_in_upper_arm,
-        handle_plane_y=planes,
+        ),
+        hinge(
+            f"{side}_elbow",
+            f"{side}_forearm",
+            f"{side}_upper_arm",
+            (-l3, 0.0, 0.0),
+            PATIENT_HINGE_AXIS,
+            lim.elbow,
+            damping=dmp.elbow,
+        ),
     )
 
 

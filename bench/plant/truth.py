@@ -1,8 +1,20 @@
-"""The simulator's ground truth: what no sensor of the real machine reports. For checks only."""
+"""The simulator's ground truth: what no sensor of the real machine reports. For checks only.
+
+:class:`GroundTruth` is a snapshot (``PybulletPlant.ground_truth``); the functions below measure
+the arms from the physics (link orientations and the shoulder constraints), never from
+bench.kinematics.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
+
+import pybullet as pb
+
+from bench.plant.layout import Layout
+from bench.plant.world import World, link_state
 
 
 @dataclass(frozen=True)
@@ -40,3 +52,70 @@ class GroundTruth:
     @property
     def right(self) -> ArmTruth:
         return self.arms["right"]
+
+
+@dataclass(frozen=True)
+class ChainFrame:
+    """The chain frame P in the world: its origin and orientation, their inverse, the support."""
+
+    origin: tuple[float, float, float]
+    inv_p: Any
+    inv_o: Any
+    support: Any  # Bullet's link state of the abdominal support (the trunk is merged into it)
+
+
+def chain_frame(client: int, world: World) -> ChainFrame:
+    """Where P is now: the trunk frame on the abdominal support."""
+    sup = link_state(client, world.links, "abdominal_support")
+    origin, trunk_o = pb.multiplyTransforms(sup[4], sup[5], world.trunk_off, (0, 0, 0, 1))
+    inv_p, inv_o = pb.invertTransform(origin, trunk_o)
+    return ChainFrame((origin[0], origin[1], origin[2]), inv_p, inv_o, sup)
+
+
+def arm_truth(
+    client: int,
+    world: World,
+    layout: Layout,
+    frame: ChainFrame,
+    side: str,
+    grip_reaction_N: tuple[float, float],
+) -> ArmTruth:
+    """``side``'s arm measured from its links' orientations in P and its shoulder constraint."""
+    s = side
+    inv_p, inv_o, sup = frame.inv_p, frame.inv_o, frame.support
+    names = (f"{s}_upper_arm", f"{s}_forearm", f"{s}_grip")
+    states = [link_state(client, world.links, n) for n in names]
+    angles: list[float] = []
+    oop = 0.0
+    for k, ls in enumerate(states):
+        _, o = pb.multiplyTransforms(inv_p, inv_o, ls[4], ls[5])
+        m = pb.getMatrixFromQuaternion(o)
+        dx, dy, dz = m[0], m[3], m[6]  # the link's x axis in P-aligned trunk axes
+        angles.append(math.atan2(-dz, dx))
+        if k == 0:
+            oop = math.asin(max(-1.0, min(1.0, dy)))
+    a_ua, a_fa, a_gr = angles
+    q1 = wrap(a_ua, -0.5 * math.pi)
+    q2 = wrap(a_fa - a_ua, -math.pi)
+    q3 = wrap(a_gr - a_fa, -math.pi)
+    phi = wrap(a_gr, -math.pi / 6.0)
+    gpos, _ = pb.multiplyTransforms(inv_p, inv_o, states[2][4], states[2][5])
+    ua = states[0]
+    sh_ua = pb.multiplyTransforms(ua[4], ua[5], layout.shoulder_in_upper_arm[s], (0, 0, 0, 1))[0]
+    pt = tuple(a + b for a, b in zip(world.trunk_off, layout.shoulder_in_trunk[s], strict=True))
+    sh_tr = pb.multiplyTransforms(sup[4], sup[5], pt, (0, 0, 0, 1))[0]
+    gap = math.dist(sh_ua, sh_tr)
+    cf = pb.getConstraintState(world.constraints[s], physicsClientId=client)
+    return ArmTruth(
+        q_rad=(q1, q2, q3),
+        shoulder_out_of_plane_rad=oop,
+        shoulder_gap_m=gap,
+        handle_pose=(gpos[0], -gpos[2], phi),
+        shoulder_force_N=(float(cf[0]), float(cf[1]), float(cf[2])),
+        grip_reaction_N=grip_reaction_N,
+    )
+
+
+def wrap(angle: float, lower: float) -> float:
+    """``angle`` moved by whole turns into [lower, lower + 2 pi)."""
+    return (angle - lower) % (2.0 * math.pi) + lower
