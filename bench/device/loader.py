@@ -111,6 +111,8 @@ def _build(
         key, scale = f.name, 1.0
         if key.endswith("_rad") and key not in data:
             key, scale = key[: -len("_rad")] + "_deg", math.pi / 180.0
+        if key not in data and f.default is not dataclasses.MISSING:
+            continue  # an optional key (the schema says which keys may be left out)
         kwargs[f.name] = _value(hints[f.name], data[key], doc, (*kp, key), scale)
     return cls(**kwargs)
 
@@ -122,6 +124,8 @@ def _value(tp: Any, value: Any, doc: Document, kp: KeyPath, scale: float) -> Any
         origin = typing.get_origin(tp)
     if tp is Range:
         lo, hi = float(value[0]), float(value[1])
+        _finite(lo, value[0], doc, kp)
+        _finite(hi, value[1], doc, kp)
         if lo > hi:
             raise doc.error(f"range min {value[0]} > max {value[1]}", kp, DeviceError)
         return Range(lo * scale, hi * scale)
@@ -131,12 +135,22 @@ def _value(tp: Any, value: Any, doc: Document, kp: KeyPath, scale: float) -> Any
             return _build_scaled(tp, value, doc, kp, scale)
         return _build(tp, value, doc, kp)
     if origin is tuple:
+        for v in value:
+            if isinstance(v, float):
+                _finite(v, v, doc, kp)
         return tuple(float(v) * scale if isinstance(v, int | float) else v for v in value)
     if tp is float:
+        _finite(float(value), value, doc, kp)
         return float(value) * scale
     if tp is int:
         return int(value)
     return value
+
+
+def _finite(x: float, shown: Any, doc: Document, kp: KeyPath) -> None:
+    """NaN and infinities pass a schema's number bounds (every comparison with NaN is false)."""
+    if not math.isfinite(x):
+        raise doc.error(f"{shown} is not a finite number", kp, DeviceError)
 
 
 def _build_scaled(tp: Any, data: dict[str, Any], doc: Document, kp: KeyPath, scale: float) -> Any:
@@ -183,6 +197,12 @@ def _check_consistency(dev: Device, doc: Document, pdoc: Document, pkp: KeyPath)
             doc,
             ("machine", "knee_pad", "handle_home_x_m"),
             f"{m.knee_pad.handle_home_x_m} outside handle travel_x_m {_fmt(m.handle.travel_x_m)}",
+        ),
+        (
+            dev.patient.model != "realistic" or dev.patient.realistic is not None,
+            pdoc,
+            (*pkp, "model"),
+            "model 'realistic' needs the patient's 'realistic' section",
         ),
         (
             dev.patient.wrist_to_grip_m <= dev.patient.hand_m,

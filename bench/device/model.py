@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,6 +128,92 @@ class Segments:
 
 
 @dataclass(frozen=True)
+class ClavicleRegression:
+    """One clavicle angle as a linear regression on the humerus orientation (de Groot & Brand
+    2001): constant + per_plane * plane + per_elevation * elevation + per_rest * rest, where rest
+    is the clavicle's own angle with the arm at rest (angles in radians, gains in rad/rad)."""
+
+    constant_rad: float
+    per_plane: float
+    per_elevation: float
+    per_rest: float
+    rest_rad: float
+
+    def at(self, plane_rad: float, elevation_rad: float) -> float:
+        return (
+            self.constant_rad
+            + self.per_plane * plane_rad
+            + self.per_elevation * elevation_rad
+            + self.per_rest * self.rest_rad
+        )
+
+
+@dataclass(frozen=True)
+class ShoulderGirdle:
+    """The glenohumeral centre on a rigid lever from the sternoclavicular joint, turned by the
+    clavicle's protraction and elevation as the arm elevates (the shoulder rhythm), held there
+    by a stiff spring-damper (the girdle's compliance)."""
+
+    source: str
+    sc_to_gh_m: float  # sternoclavicular joint to glenohumeral centre
+    plane_of_elevation_rad: float  # the humerus's plane of elevation (90 deg: forward flexion)
+    reference_elevation_rad: float  # the arm posture at which abdomen_to_shoulder_m holds
+    clavicle_protraction: ClavicleRegression  # about the thorax's vertical axis (+: forward)
+    clavicle_elevation: ClavicleRegression  # then up out of the transverse plane (+: up)
+    mass_kg: float  # the moving part of the girdle (carried by the spring)
+    stiffness_N_per_m: float
+    damping_Ns_per_m: float
+
+
+@dataclass(frozen=True)
+class GripCompliance:
+    """The hand on the grip: a stiff spring and damper in the handle plane."""
+
+    basis: str
+    stiffness_N_per_m: float
+    damping_Ns_per_m: float
+
+
+@dataclass(frozen=True)
+class PassiveMoment:
+    """Passive elastic moment of one joint about its anatomical range [lo, hi] (a double
+    exponential): M(q) = k1 exp(-k2 (q - lo)) - k3 exp(-k4 (hi - q)), N m, + raises q."""
+
+    k1_Nm: float
+    k2_per_rad: float
+    k3_Nm: float
+    k4_per_rad: float
+
+    def at(self, q: float, lo: float, hi: float) -> float:
+        return self.k1_Nm * math.exp(-self.k2_per_rad * (q - lo)) - self.k3_Nm * math.exp(
+            -self.k4_per_rad * (hi - q)
+        )
+
+
+@dataclass(frozen=True)
+class PassiveMoments:
+    source: str
+    shoulder: PassiveMoment
+    elbow: PassiveMoment
+    wrist: PassiveMoment
+
+    def as_tuple(self) -> tuple[PassiveMoment, PassiveMoment, PassiveMoment]:
+        return (self.shoulder, self.elbow, self.wrist)
+
+
+@dataclass(frozen=True)
+class RealisticPatient:
+    """What the realistic patient model adds to the rigid chain (see bench.plant.person)."""
+
+    shoulder_girdle: ShoulderGirdle
+    grip: GripCompliance
+    passive_moments: PassiveMoments
+
+
+PATIENT_MODELS = ("rigid", "realistic")
+
+
+@dataclass(frozen=True)
 class Patient:
     name: str
     description: str
@@ -144,6 +231,9 @@ class Patient:
     segments: Segments
     joint_limits_rad: JointRanges
     joint_damping_Nms_per_rad: JointValues
+    # the anatomical range of each joint is joint_limits_rad; the realistic model's parameters
+    realistic: RealisticPatient | None = None
+    model: str = "rigid"  # the plant's default patient model for this patient (PATIENT_MODELS)
 
     def segment_mass_kg(self, segment: str) -> float:
         seg: Segment = getattr(self.segments, segment)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from bench.device.model import Device, Range, ServoDrive, SetupAxis
+from bench.device.model import PATIENT_MODELS, Device, Range, ServoDrive, SetupAxis
 from bench.errors import PlantError
 
 SIDES = ("left", "right")
@@ -35,6 +35,10 @@ PAD_THICKNESS_M = 0.08  # abdominal support pad
 TRUNK_HALF_THICKNESS_M = 0.10  # the trunk's half depth: the chain base is its mid-plane
 # the wrist and elbow turn about -Y, so their joint values are the chain's q3 and q2
 PATIENT_HINGE_AXIS = (0.0, -1.0, 0.0)
+# the realistic patient's slides (bench.plant.person), URDF travel each way
+GIRDLE_TRAVEL_M = 0.08
+SHIFT_TRAVEL_M = 0.03
+SLIDE_LINK_MASS_FRACTION = 0.05  # the link between the hand's two slides, of the hand's mass
 
 
 @dataclass(frozen=True)
@@ -272,15 +276,34 @@ def _body_masses(device: Device) -> _BodyMasses:
     return _BodyMasses(trunk_mass, rest_mass - trunk_mass, leg_mass)
 
 
-def build_layout(device: Device) -> Layout:
-    """The whole tree for ``device`` and its patient (machine and patient together)."""
+def build_layout(device: Device, patient_model: str = "rigid") -> Layout:
+    """The whole tree for ``device`` and its patient (machine and patient together).
+
+    ``patient_model`` "realistic" adds the shoulder girdle's slides to the trunk and the hand's
+    slides on the grip (bench.plant.person); "rigid" is the chain the firmware is told about.
+    """
+    if patient_model not in PATIENT_MODELS:
+        raise PlantError(
+            f"unknown patient model '{patient_model}' (models: {', '.join(PATIENT_MODELS)})"
+        )
+    realistic = patient_model == "realistic"
+    real = device.patient.realistic
+    if realistic and real is None:
+        raise PlantError(
+            f"patient {device.patient.name} ({device.patient_path}): the realistic model needs "
+            "the patient's 'realistic' section"
+        )
     y_plane = handle_plane_y(device)
     masses = _body_masses(device)
     tree = _Tree()
     tree.add(_machine_base(device, y_plane))
     _add_bed_lift(tree, device)
     _add_abdominal_support(tree, device)
-    _add_trunk(tree, device, masses.trunk)
+    girdle_mass = real.shoulder_girdle.mass_kg if realistic and real is not None else 0.0
+    _add_trunk(tree, device, masses.trunk - len(SIDES) * girdle_mass)
+    if realistic:
+        for side, sy in zip(SIDES, (1.0, -1.0), strict=True):
+            _add_girdle(tree, device, side, sy * y_plane, girdle_mass)
     _add_tail(tree, device, masses)
     shoulder_in_trunk: dict[str, tuple[float, float, float]] = {}
     shoulder_in_upper_arm: dict[str, tuple[float, float, float]] = {}
@@ -289,7 +312,7 @@ def build_layout(device: Device) -> Layout:
         y = sy * y_plane
         planes[side] = y
         _add_handle(tree, device, side, sy, y)
-        _add_arm(tree, device, side)
+        _add_arm(tree, device, side, realistic)
         shoulder_in_trunk[side] = (device.patient.abdomen_to_shoulder_m, y, 0.0)
         shoulder_in_upper_arm[side] = (-device.patient.upper_arm_m, 0.0, 0.0)
     return Layout(
@@ -654,9 +677,48 @@ def _servo_slide(
     )
 
 
-def _add_arm(tree: _Tree, device: Device, side: str) -> None:
-    """The arm hanging from the grip: hand (rigid with the grip), wrist, forearm, elbow, upper
-    arm. The hand's wrist end is at -l4 along the grip's x (direction phi in P)."""
+def _add_girdle(tree: _Tree, device: Device, side: str, y: float, mass: float) -> None:
+    """The realistic shoulder girdle: two slides from the trunk's nominal shoulder point (M.X,
+    then M.Z) carrying the glenoid point that the shoulder's ball joint holds."""
+    l1 = device.patient.abdomen_to_shoulder_m
+    travel = Range(-GIRDLE_TRAVEL_M, GIRDLE_TRAVEL_M)
+    tiny = Inertial(0.5 * mass, (0.0, 0.0, 0.0), 1e-5, 1e-5, 1e-5)
+    tree.add(
+        LinkSpec(f"{side}_girdle", tiny, ()),
+        slide(
+            f"{side}_girdle_x",
+            "patient_trunk",
+            f"{side}_girdle",
+            (l1, y, 0.0),
+            (1.0, 0.0, 0.0),
+            travel,
+            0.0,
+            0.0,
+        ),  # fmt: skip
+    )
+    tree.add(
+        LinkSpec(
+            f"{side}_glenoid",
+            tiny,
+            (Visual("sphere", (0.03,), (0.0, 0.0, 0.0), material="skin"),),
+        ),
+        slide(
+            f"{side}_girdle_z",
+            f"{side}_girdle",
+            f"{side}_glenoid",
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 1.0),
+            travel,
+            0.0,
+            0.0,
+        ),  # fmt: skip
+    )
+
+
+def _add_arm(tree: _Tree, device: Device, side: str, realistic: bool = False) -> None:
+    """The arm hanging from the grip: hand (rigid with the grip; realistic: on two slides along
+    the grip's x and z), wrist, forearm, elbow, upper arm. The hand's wrist end is at -l4 along
+    the grip's x (direction phi in P)."""
     p = device.patient
     seg = p.segments
     l2, l3, l4 = p.upper_arm_m, p.forearm_m, p.wrist_to_grip_m
@@ -668,18 +730,52 @@ def _add_arm(tree: _Tree, device: Device, side: str) -> None:
     hand_in = Inertial(
         hand_in.mass, (hand_in.com[0] - l4, 0.0, 0.0), hand_in.ixx, hand_in.iyy, hand_in.izz
     )
-    tree.add(
-        LinkSpec(
-            f"{side}_hand",
-            hand_in,
-            (
-                Visual(
-                    "box", (p.hand_m, 0.03, 0.08), (0.5 * p.hand_m - l4, 0.0, 0.0), material="skin"
-                ),
+    hand_parent = f"{side}_grip"
+    if realistic:
+        # the link between the two slides takes a little of the hand's mass
+        m_slide = SLIDE_LINK_MASS_FRACTION * hand_in.mass
+        f = 1.0 - SLIDE_LINK_MASS_FRACTION
+        hand_in = Inertial(hand_in.mass * f, hand_in.com, hand_in.ixx * f, hand_in.iyy * f,
+                           hand_in.izz * f)  # fmt: skip
+        tree.add(
+            LinkSpec(
+                f"{side}_hand_slide", Inertial(m_slide, (0.0, 0.0, 0.0), 1e-6, 1e-6, 1e-6), ()
             ),
-        ),
-        fixed(f"{side}_hand_grip", f"{side}_grip", f"{side}_hand", (0.0, 0.0, 0.0)),
+            slide(
+                f"{side}_hand_shift_x",
+                hand_parent,
+                f"{side}_hand_slide",
+                (0.0, 0.0, 0.0),
+                (1.0, 0.0, 0.0),
+                Range(-SHIFT_TRAVEL_M, SHIFT_TRAVEL_M),
+                0.0,
+                0.0,
+            ),  # fmt: skip
+        )
+        hand_parent = f"{side}_hand_slide"
+    hand_link = LinkSpec(
+        f"{side}_hand",
+        hand_in,
+        (Visual("box", (p.hand_m, 0.03, 0.08), (0.5 * p.hand_m - l4, 0.0, 0.0), material="skin"),),
     )
+    if realistic:
+        tree.add(
+            hand_link,
+            slide(
+                f"{side}_hand_shift_z",
+                hand_parent,
+                f"{side}_hand",
+                (0.0, 0.0, 0.0),
+                (0.0, 0.0, 1.0),
+                Range(-SHIFT_TRAVEL_M, SHIFT_TRAVEL_M),
+                0.0,
+                0.0,
+            ),  # fmt: skip
+        )
+    else:
+        tree.add(
+            hand_link, fixed(f"{side}_hand_grip", hand_parent, f"{side}_hand", (0.0, 0.0, 0.0))
+        )
     fa = _segment_inertial(
         p.segment_mass_kg("forearm"),
         l3,

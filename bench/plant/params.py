@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.device.model import Device
+from bench.device.model import Device, PassiveMoment
 from bench.plant import api
 from bench.plant.drives import DriveParams, StepperParams
 from bench.plant.layout import (
@@ -28,6 +28,7 @@ from bench.plant.layout import (
     servo_effort_limit,
     servo_speed_limit,
 )
+from bench.plant.person import GIRDLE_AXES, SHIFT_AXES, ArmTerms, PersonLoop, RangeModel, Rhythm
 
 # axis name -> joint name
 AXIS_JOINTS = {
@@ -43,7 +44,9 @@ KNEE_JOINTS = tuple(f"{s}_knee_pad" for s in SIDES)
 # the joint vector handed to Bullet, one block per multibody
 MACHINE_JOINTS = ("bed_lift", "support_fore_aft", "support_height", "tail_bend") + KNEE_JOINTS
 HANDLE_JOINTS = tuple(AXIS_JOINTS[a] for a in api.SERVO_AXES) + PASSIVE_JOINTS
-JOINT_ORDER = MACHINE_JOINTS + HANDLE_JOINTS
+JOINT_ORDER = MACHINE_JOINTS + HANDLE_JOINTS  # the rigid patient's (see joint_order)
+GIRDLE_JOINTS = tuple(f"{s}_{a}" for s in SIDES for a in GIRDLE_AXES)
+SHIFT_JOINTS = tuple(f"{s}_{a}" for s in SIDES for a in SHIFT_AXES)
 BODIES = (("machine", ("bed_lift",)), ("handles", tuple(f"{s}_handle_x" for s in SIDES)))
 
 SERVO_BANDWIDTH_RAD_S = 2 * math.pi * 50.0  # velocity loop of the handle servos
@@ -72,8 +75,10 @@ CombinedStop = tuple[list[tuple[int, float]], float, float, float, float]
 class PlantParams:
     """What :func:`plant_params` derives from the device for one time step."""
 
-    n: int  # joints in the vector handed to Bullet (JOINT_ORDER)
-    jpos: dict[str, int]  # joint name -> index in JOINT_ORDER
+    patient_model: str  # "rigid" or "realistic" (bench.plant.person)
+    joint_order: tuple[str, ...]  # the joint vector handed to Bullet (joint_order())
+    n: int
+    jpos: dict[str, int]  # joint name -> index in joint_order
     drives: list[DriveParams]  # one per joint (idle entries for joints without a drive)
     stepper: StepperParams
     # tau = c0 + A q + B qd: viscous friction, knee-pad belts, shoulder damping, Z-carriage tare
@@ -96,14 +101,48 @@ class PlantParams:
     torque_resolution_Nm: float
     grip_weight_N: float
     disturbance_limit: float
+    # per side: the (shoulder, elbow, wrist) joints' elastic range model, for the truth (rigid:
+    # the stiff stop's spring; realistic: the passive moment)
+    arm_ranges: dict[str, tuple[RangeModel, RangeModel, RangeModel]]
+    person: PersonLoop | None  # the realistic patient's per-step terms
 
 
-def drive_params(device: Device, layout: Layout) -> list[DriveParams]:
-    """One :class:`DriveParams` per joint of :data:`JOINT_ORDER` (idle where no drive)."""
+def joint_order(patient_model: str = "rigid") -> tuple[str, ...]:
+    """The joint vector handed to Bullet, body by body (see :func:`bodies`): the machine, then
+    the handles. The realistic patient adds the girdle's slides to the machine and the hand's
+    slides to each handle, which is then a body of its own."""
+    if patient_model == "realistic":
+        arms = tuple(
+            j
+            for s in SIDES
+            for j in (
+                *(AXIS_JOINTS[f"{s}.{a}"] for a in api.HANDLE_AXES),
+                f"{s}_wrist",
+                f"{s}_elbow",
+                *(f"{s}_{a}" for a in SHIFT_AXES),
+            )
+        )
+        return MACHINE_JOINTS + GIRDLE_JOINTS + arms
+    return JOINT_ORDER
+
+
+def bodies(patient_model: str = "rigid") -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """The multibodies (name, first joints) the plant splits its layout into. A constraint that
+    spans fewer degrees of freedom makes a step cheaper: the realistic patient's bigger arms
+    each get a body of their own."""
+    if patient_model == "realistic":
+        return (BODIES[0], *((f"{s}_handle", (f"{s}_handle_x",)) for s in SIDES))
+    return BODIES
+
+
+def drive_params(
+    device: Device, layout: Layout, order: tuple[str, ...] = JOINT_ORDER
+) -> list[DriveParams]:
+    """One :class:`DriveParams` per joint of ``order`` (idle where no drive)."""
     m = device.machine
     joint_axis = {AXIS_JOINTS[a]: a for a in POSITION_AXES}
     params: list[DriveParams] = []
-    for jname in JOINT_ORDER:
+    for jname in order:
         if jname not in joint_axis:
             params.append(DriveParams.idle(jname))
             continue
@@ -174,19 +213,23 @@ def stepper_params(device: Device, layout: Layout) -> StepperParams:
     )
 
 
-def plant_params(device: Device, layout: Layout, dt: float) -> PlantParams:
-    """Everything the plant derives from ``device`` and ``layout`` for time step ``dt`` (s)."""
+def plant_params(
+    device: Device, layout: Layout, dt: float, patient_model: str = "rigid"
+) -> PlantParams:
+    """Everything the plant derives from ``device`` and ``layout`` (built for the same
+    ``patient_model``) for time step ``dt`` (s)."""
     dev, lay = device, layout
     m = dev.machine
-    n = len(JOINT_ORDER)
-    jpos = {name: i for i, name in enumerate(JOINT_ORDER)}
-    drives = drive_params(dev, lay)
+    order = joint_order(patient_model)
+    n = len(order)
+    jpos = {name: i for i, name in enumerate(order)}
+    drives = drive_params(dev, lay, order)
     stepper = stepper_params(dev, lay)
     st = m.stepper
     # end stops on every joint (patient joints: the patient's limits)
-    lo = np.array([lay.joint(j).lower for j in JOINT_ORDER])
-    hi = np.array([lay.joint(j).upper for j in JOINT_ORDER])
-    inert = np.array([driven_inertia(lay, j, through_passive=True) for j in JOINT_ORDER])
+    lo = np.array([lay.joint(j).lower for j in order])
+    hi = np.array([lay.joint(j).upper for j in order])
+    inert = np.array([driven_inertia(lay, j, through_passive=True) for j in order])
     w = STOP_OMEGA_DT / dt
     # Everything linear in the state goes into tau = c0 + A q + B qd: the drives' viscous
     # friction, the knee-pad belts and the patient's shoulder damping.
@@ -237,6 +280,14 @@ def plant_params(device: Device, layout: Layout, dt: float) -> PlantParams:
         )
         for i in range(len(SIDES))
     ]
+    arm_ranges = _rigid_ranges(dev, jpos, joint_stops, shoulder_stops)
+    person: PersonLoop | None = None
+    if patient_model == "realistic":
+        person, arm_ranges = _realistic(dev, jpos, joint_stops, shoulder_stops, a_mat, b_mat)
+        # the patient's joints: the passive moments instead of the stops; the slides: springs
+        own = set(PASSIVE_JOINTS + GIRDLE_JOINTS + SHIFT_JOINTS)
+        joint_stops = [js for js in joint_stops if order[js[0]] not in own]
+        shoulder_stops = []
     # constant efforts: the Z carriages carry their rotor's reflected mass as a URDF mass,
     # whose weight is not real; cancel it
     for s in SIDES:
@@ -249,6 +300,8 @@ def plant_params(device: Device, layout: Layout, dt: float) -> PlantParams:
         axis_at[axis] = (jpos[j.name], j.lower + band, j.upper - band)
     sens = m.sensors
     return PlantParams(
+        patient_model=patient_model,
+        joint_order=order,
         n=n,
         jpos=jpos,
         drives=drives,
@@ -273,7 +326,77 @@ def plant_params(device: Device, layout: Layout, dt: float) -> PlantParams:
         grip_weight_N=m.handle.grip_mass_kg * GRAVITY_M_S2,
         disturbance_limit=DISTURBANCE_LIMIT
         * max(max(float(p.effort_limit) for p in drives), st.holding_torque_Nm * m.tail.gear_ratio),
+        arm_ranges=arm_ranges,
+        person=person,
     )
+
+
+def _rigid_ranges(
+    dev: Device,
+    jpos: dict[str, int],
+    joint_stops: list[JointStop],
+    shoulder_stops: list[CombinedStop],
+) -> dict[str, tuple[RangeModel, RangeModel, RangeModel]]:
+    """The rigid patient's stops as range models (no exponential: the stop's spring only)."""
+    none = PassiveMoment(0.0, 1.0, 0.0, 1.0)
+    out: dict[str, tuple[RangeModel, RangeModel, RangeModel]] = {}
+    for i, s in enumerate(SIDES):
+        sh = shoulder_stops[i]
+        el = joint_stops[jpos[f"{s}_elbow"]]
+        wr = joint_stops[jpos[f"{s}_wrist"]]
+        out[s] = (
+            RangeModel.of(none, sh[1], sh[2], sh[3], sh[4]),
+            RangeModel.of(none, el[1], el[2], el[3], el[4]),
+            RangeModel.of(none, wr[1], wr[2], wr[3], wr[4]),
+        )
+    return out
+
+
+def _realistic(
+    dev: Device,
+    jpos: dict[str, int],
+    joint_stops: list[JointStop],
+    shoulder_stops: list[CombinedStop],
+    a_mat: np.ndarray,
+    b_mat: np.ndarray,
+) -> tuple[PersonLoop, dict[str, tuple[RangeModel, RangeModel, RangeModel]]]:
+    """The realistic patient's terms; adds the grip's linear springs to ``a_mat``/``b_mat``."""
+    p = dev.patient
+    real = p.realistic
+    assert real is not None  # build_layout has checked
+    pm = real.passive_moments
+    lim = p.joint_limits_rad
+    grip = real.grip
+    arms: list[ArmTerms] = []
+    ranges: dict[str, tuple[RangeModel, RangeModel, RangeModel]] = {}
+    for i, s in enumerate(SIDES):
+        # the passive moment never gets stiffer than the rigid stop (explicit-step stability)
+        sh_k, sh_c = shoulder_stops[i][3], shoulder_stops[i][4]
+        el = joint_stops[jpos[f"{s}_elbow"]]
+        wr = joint_stops[jpos[f"{s}_wrist"]]
+        r = (
+            RangeModel.of(pm.shoulder, lim.shoulder.min, lim.shoulder.max, sh_k, sh_c),
+            RangeModel.of(pm.elbow, lim.elbow.min, lim.elbow.max, el[3], el[4]),
+            RangeModel.of(pm.wrist, lim.wrist.min, lim.wrist.max, wr[3], wr[4]),
+        )
+        ranges[s] = r
+        arms.append(
+            ArmTerms(
+                jpos[f"{s}_handle_phi"],
+                jpos[f"{s}_wrist"],
+                jpos[f"{s}_elbow"],
+                jpos[f"{s}_girdle_x"],
+                jpos[f"{s}_girdle_z"],
+                *r,
+            )
+        )
+        for ax in SHIFT_AXES:
+            j = jpos[f"{s}_{ax}"]
+            a_mat[j, j] -= grip.stiffness_N_per_m
+            b_mat[j, j] -= grip.damping_Ns_per_m
+    g = real.shoulder_girdle
+    loop = PersonLoop(arms, Rhythm.of(g), g.stiffness_N_per_m, g.damping_Ns_per_m)
+    return loop, ranges
 
 
 def shoulder_map(jpos: dict[str, int]) -> np.ndarray:

@@ -22,7 +22,7 @@ import numpy as np
 import pybullet as pb
 
 from bench.device import load_device
-from bench.device.model import Device
+from bench.device.model import PATIENT_MODELS, Device
 from bench.errors import PlantError
 from bench.plant import api
 from bench.plant.api import AxisReading, DriveFault, ForceReading
@@ -34,12 +34,8 @@ from bench.plant.drives import (
     Stepper,
 )
 from bench.plant.layout import SIDES, Layout, build_layout
-from bench.plant.params import (
-    AXIS_JOINTS,
-    JOINT_ORDER,
-    SOLVER_ITERATIONS,
-    plant_params,
-)
+from bench.plant.params import AXIS_JOINTS, SOLVER_ITERATIONS, bodies, plant_params
+from bench.plant.person import Rhythm
 from bench.plant.stepping import TorqueLoop, linear_rows, read_states
 from bench.plant.truth import ArmTruth, GroundTruth, arm_truth, chain_frame
 from bench.plant.world import World, build_world, connect, write_urdfs
@@ -51,7 +47,11 @@ class PybulletPlant:
     """The simulated trainer behind the :class:`bench.plant.api.Plant` interface.
 
     ``device`` is a loaded :class:`~bench.device.model.Device` (default: the reference machine and
-    patient). ``noise`` adds seeded Gaussian noise to the handle force sensors. Drives power up
+    patient); the plant's patient is always ``device.patient`` (the true patient, which may
+    differ from what the bench tells the firmware). ``patient_model`` is "rigid" (the chain the
+    firmware is told about) or "realistic" (shoulder rhythm, grip and joint compliance:
+    bench.plant.person); default: the patient file's ``model`` key, itself "rigid" by default.
+    ``noise`` adds seeded Gaussian noise to the handle force sensors. Drives power up
     disabled with their brakes holding; :meth:`enable` them. :meth:`ground_truth` is the
     simulator's truth, for checks only.
     """
@@ -65,18 +65,29 @@ class PybulletPlant:
         seed: int | None = None,
         noise: bool = False,
         solver_iterations: int = SOLVER_ITERATIONS,
+        patient_model: str | None = None,
     ) -> None:
         if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.01):
             raise PlantError(f"dt_s {dt_s!r} outside (0, 0.01] s")
         self.device = device if device is not None else load_device()
+        model = self.device.patient.model if patient_model is None else patient_model
+        if model not in PATIENT_MODELS:
+            raise PlantError(
+                f"unknown patient model {model!r} (models: {', '.join(PATIENT_MODELS)})"
+            )
+        #: "rigid" (the chain the firmware is told about) or "realistic" (bench.plant.person);
+        #: the patient itself is always the device's, whatever the HMI tells the firmware
+        self.patient_model: str = model
         self.dt_s = float(dt_s)
         self._gui = gui
         self._seed = seed
         self._noise = noise
         self._iterations = int(solver_iterations)
-        self.layout: Layout = build_layout(self.device)
+        self.layout: Layout = build_layout(self.device, model)
         self._tmp = tempfile.TemporaryDirectory(prefix="bench-plant-")
-        self._urdf_paths: list[Path] = write_urdfs(self.layout, self.device, Path(self._tmp.name))
+        self._urdf_paths: list[Path] = write_urdfs(
+            self.layout, self.device, Path(self._tmp.name), bodies(model)
+        )
         self._client = -1
         self._closed = False
         self._client = connect(gui)
@@ -90,8 +101,13 @@ class PybulletPlant:
     # --- construction ---------------------------------------------------------------------
     def _setup_static(self) -> None:
         """Parameters that do not change on reset: drive banks, stops, couplings."""
-        pp = plant_params(self.device, self.layout, self.dt_s)
+        pp = plant_params(self.device, self.layout, self.dt_s, self.patient_model)
         self._params = pp
+        self._order = pp.joint_order
+        real = self.device.patient.realistic
+        self._rhythm: Rhythm | None = None
+        if pp.person is not None and real is not None:
+            self._rhythm = Rhythm.of(real.shoulder_girdle)
         self._n = pp.n
         self._jpos = pp.jpos
         self._bank = DriveBank(pp.drives, self.dt_s)
@@ -119,8 +135,16 @@ class PybulletPlant:
         c = self._client
         pp = self._params
         self._world: World = build_world(
-            c, self._urdf_paths, self.layout, self.device, self.dt_s, self._iterations
+            c,
+            self._urdf_paths,
+            self.layout,
+            self.device,
+            self.dt_s,
+            self._iterations,
+            self._order,
+            self._rhythm,
         )
+        hand = "hand" if self._rhythm is not None else "grip"  # where the patient's pull acts
         # state
         self._time = 0.0
         self._steps = 0
@@ -137,7 +161,8 @@ class PybulletPlant:
             self._tail,
             pp.joint_stops,
             pp.shoulder_stops,
-            self._world.links,
+            {s: self._world.links[f"{s}_{hand}"] for s in SIDES},
+            pp.person,
         )
         # readings of the current physics step: a reading is a function of the state, which only
         # step, reset, set_estop and the axis's own command/enable/reset_fault change
@@ -329,7 +354,7 @@ class PybulletPlant:
         joint = AXIS_JOINTS.get(joint_or_axis, joint_or_axis)
         if joint not in self._jpos:
             raise PlantError(
-                f"unknown joint or axis '{joint_or_axis}' (joints: {', '.join(JOINT_ORDER)})"
+                f"unknown joint or axis '{joint_or_axis}' (joints: {', '.join(self._order)})"
             )
         e = float(effort)
         bound = self._disturbance_limit  # keeps the physics sane
@@ -359,8 +384,20 @@ class PybulletPlant:
         self._check_open()
         c = self._client
         frame = chain_frame(c, self._world)
+        pp = self._params
         arms: dict[str, ArmTruth] = {
-            s: arm_truth(c, self._world, self.layout, frame, s, self._grip_reaction(i))
+            s: arm_truth(
+                c,
+                self._world,
+                self.layout,
+                frame,
+                s,
+                self._grip_reaction(i),
+                self._q,
+                pp.jpos,
+                pp.arm_ranges[s],
+                self._rhythm is not None,
+            )
             for i, s in enumerate(SIDES)
         }
         stp = self._stepper
@@ -370,8 +407,8 @@ class PybulletPlant:
         return GroundTruth(
             time_s=self._time,
             arms=arms,
-            joint_positions={j: float(self._q[i]) for i, j in enumerate(JOINT_ORDER)},
-            joint_velocities={j: float(self._qd[i]) for i, j in enumerate(JOINT_ORDER)},
+            joint_positions={j: float(self._q[i]) for i, j in enumerate(self._order)},
+            joint_velocities={j: float(self._qd[i]) for i, j in enumerate(self._order)},
             chain_origin_m=frame.origin,
             tail_bend_rad=float(self._q[self._tail]),
             stepper_rotor_rad=rotor - stp.zero_rotor,
@@ -394,7 +431,10 @@ class PybulletPlant:
 
     def __repr__(self) -> str:
         d = self.device
-        return f"PybulletPlant({d.name!r}, patient={d.patient.name!r}, dt_s={self.dt_s})"
+        return (
+            f"PybulletPlant({d.name!r}, patient={d.patient.name!r}, "
+            f"patient_model={self.patient_model!r}, dt_s={self.dt_s})"
+        )
 
 
 def _quantise(value: float, resolution: float, limit: float) -> float:

@@ -4,7 +4,8 @@ Every step each joint gets the sum of its drive (bench.plant.drives), the terms 
 state (viscous friction, the knee-pad belts, the patient's shoulder damping, disturbances), the
 end stops (stiff spring-dampers computed here, not Bullet joint limits: see
 bench.plant.urdf.render) and, on the tail, the stepper's field torque. Compiled with mypyc (see
-bench/_compiled.py): plain floats and lists, no numpy, in the loop.
+bench/_compiled.py): plain floats and lists, no numpy, in the loop. The realistic patient adds
+its passive moments and girdle springs (bench.plant.person) after the stops.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import pybullet as pb
 
 from bench.plant.drives import DriveBank, Stepper
 from bench.plant.params import CombinedStop, JointStop
+from bench.plant.person import PersonLoop
 from bench.plant.world import Where
 
 #: per joint: the (column, gain) pairs of its row of A (on q) and of B (on qd)
@@ -59,7 +61,8 @@ class TorqueLoop:
         tail: int,
         joint_stops: list[JointStop],
         shoulder_stops: list[CombinedStop],
-        links: dict[str, Where],
+        effort_links: dict[str, Where],
+        person: PersonLoop | None = None,
     ) -> None:
         self.client = client
         self.blocks = blocks
@@ -70,7 +73,8 @@ class TorqueLoop:
         self.tail = tail
         self.joint_stops = joint_stops
         self.shoulder_stops = shoulder_stops
-        self.links = links
+        self.effort_links = effort_links  # side -> where the patient's pull acts
+        self.person = person
         self.efforts: dict[str, tuple[float, float]] = {}
         self.effort_on = False
 
@@ -87,9 +91,10 @@ class TorqueLoop:
             pb.getJointStates,
         )
         update, step_ctrl = self.bank.update, self.stepper.control
-        (b0, idx0, _, n0), (b1, idx1, _, _) = self.blocks
+        blocks = self.blocks
         rows, base, tail = self.rows, self.base, self.tail
         stops, shoulder_stops = self.joint_stops, self.shoulder_stops
+        person = self.person
         for _ in range(n):
             tau: list[float] = update(q, qd)
             # everything linear in the state: viscous friction, belts, shoulder damping, efforts
@@ -118,22 +123,26 @@ class TorqueLoop:
                     f = k * pen - cs * v
                     for col, g in cols:
                         tau[col] += g * f
+            if person is not None:
+                person.add(q, qd, tau)
             js = st[tail]
             tau[tail] += step_ctrl(js[0], js[1])
-            set_torques(b0, idx0, torque_mode, forces=tau[:n0], physicsClientId=c)
-            set_torques(b1, idx1, torque_mode, forces=tau[n0:], physicsClientId=c)
+            for body, idx, start, end in blocks:
+                set_torques(body, idx, torque_mode, forces=tau[start:end], physicsClientId=c)
             if self.effort_on:
                 self.apply_efforts()
             step_sim(physicsClientId=c)
-            st = get_states(b0, idx0, physicsClientId=c) + get_states(b1, idx1, physicsClientId=c)
+            st = ()
+            for body, idx, _, _ in blocks:
+                st += get_states(body, idx, physicsClientId=c)
             q = [float(y[0]) for y in st]
             qd = [float(y[1]) for y in st]
         return q, qd, st
 
     def apply_efforts(self) -> None:
-        """The patient's pulls, as external forces at the grips' origins."""
+        """The patient's pulls, as external forces at the grips' (or the hands') origins."""
         c = self.client
         for side, (fx, fz) in self.efforts.items():
-            body, link = self.links[f"{side}_grip"]
+            body, link = self.effort_links[side]
             pos = pb.getLinkState(body, link, physicsClientId=c)[0]
             pb.applyExternalForce(body, link, (fx, 0.0, fz), pos, pb.WORLD_FRAME, physicsClientId=c)

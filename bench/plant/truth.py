@@ -14,6 +14,7 @@ from typing import Any
 import pybullet as pb
 
 from bench.plant.layout import Layout
+from bench.plant.person import RangeModel
 from bench.plant.world import World, link_state
 
 
@@ -27,6 +28,18 @@ class ArmTruth:
     handle_pose: tuple[float, float, float]  # [px, py, phi] of the grip in P
     shoulder_force_N: tuple[float, float, float]  # ball-joint constraint force (Bullet's frame)
     grip_reaction_N: tuple[float, float]  # mechanism force on the grip + hand, machine X and Z
+    # The patient's joints against their anatomical range (patient joint_limits_deg), per joint
+    # (shoulder, elbow, wrist): the elastic moment the joint's tissues exert (N m, + raises the
+    # angle; rigid patient: the stiff end stop's spring) and how far the joint is past its range
+    # (rad; - below, + above, 0 inside).
+    passive_moment_Nm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    range_excursion_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # The glenohumeral centre (the upper arm's shoulder point) less its nominal position (the
+    # patient's abdomen_to_shoulder_m along P's x, in the handle plane): P x, P y and out of the
+    # plane (M.Y), m. Rigid patient: the ball joint's gap only.
+    glenohumeral_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # The hand's grip point less the grip's centre, P x and P y, m (rigid patient: 0).
+    hand_on_grip_shift_m: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -79,8 +92,13 @@ def arm_truth(
     frame: ChainFrame,
     side: str,
     grip_reaction_N: tuple[float, float],
+    q: list[float],
+    jpos: dict[str, int],
+    ranges: tuple[RangeModel, RangeModel, RangeModel],
+    realistic: bool = False,
 ) -> ArmTruth:
-    """``side``'s arm measured from its links' orientations in P and its shoulder constraint."""
+    """``side``'s arm measured from its links' orientations in P and its shoulder constraint;
+    its joints against their ranges from the joint vector ``q`` (``jpos``: name -> index)."""
     s = side
     inv_p, inv_o, sup = frame.inv_p, frame.inv_o, frame.support
     names = (f"{s}_upper_arm", f"{s}_forearm", f"{s}_grip")
@@ -103,9 +121,21 @@ def arm_truth(
     ua = states[0]
     sh_ua = pb.multiplyTransforms(ua[4], ua[5], layout.shoulder_in_upper_arm[s], (0, 0, 0, 1))[0]
     pt = tuple(a + b for a, b in zip(world.trunk_off, layout.shoulder_in_trunk[s], strict=True))
-    sh_tr = pb.multiplyTransforms(sup[4], sup[5], pt, (0, 0, 0, 1))[0]
+    sh_nominal = pb.multiplyTransforms(sup[4], sup[5], pt, (0, 0, 0, 1))[0]
+    sh_tr = sh_nominal
+    shift: tuple[float, float] = (0.0, 0.0)
+    if realistic:
+        sh_tr = link_state(client, world.links, f"{s}_glenoid")[4]
+        hand = link_state(client, world.links, f"{s}_hand")[4]
+        hp, _ = pb.multiplyTransforms(inv_p, inv_o, hand, (0, 0, 0, 1))
+        shift = (hp[0] - gpos[0], -(hp[2] - gpos[2]))
     gap = math.dist(sh_ua, sh_tr)
     cf = pb.getConstraintState(world.constraints[s], physicsClientId=client)
+    gh, _ = pb.multiplyTransforms(inv_p, inv_o, sh_ua, (0, 0, 0, 1))
+    nom, _ = pb.multiplyTransforms(inv_p, inv_o, sh_nominal, (0, 0, 0, 1))
+    # joint-vector angles, as the joints' stops and passive moments see them
+    qe, qw = q[jpos[f"{s}_elbow"]], q[jpos[f"{s}_wrist"]]
+    qj = (q[jpos[f"{s}_handle_phi"]] - qw - qe, qe, qw)
     return ArmTruth(
         q_rad=(q1, q2, q3),
         shoulder_out_of_plane_rad=oop,
@@ -113,6 +143,18 @@ def arm_truth(
         handle_pose=(gpos[0], -gpos[2], phi),
         shoulder_force_N=(float(cf[0]), float(cf[1]), float(cf[2])),
         grip_reaction_N=grip_reaction_N,
+        passive_moment_Nm=(
+            ranges[0].elastic(qj[0]),
+            ranges[1].elastic(qj[1]),
+            ranges[2].elastic(qj[2]),
+        ),  # fmt: skip
+        range_excursion_rad=(
+            ranges[0].excursion(qj[0]),
+            ranges[1].excursion(qj[1]),
+            ranges[2].excursion(qj[2]),
+        ),  # fmt: skip
+        glenohumeral_offset_m=(gh[0] - nom[0], -(gh[2] - nom[2]), gh[1] - nom[1]),
+        hand_on_grip_shift_m=shift,
     )
 
 

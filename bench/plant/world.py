@@ -23,6 +23,7 @@ from bench.device.model import Device
 from bench.errors import PlantError
 from bench.plant.layout import GRAVITY_M_S2, SIDES, Layout, split_layout
 from bench.plant.params import BODIES, JOINT_ORDER, coupled_handle
+from bench.plant.person import Rhythm
 from bench.plant.urdf import render
 
 #: a joint or link in the world: (body id, joint/link index)
@@ -42,10 +43,15 @@ class World:
     trunk_off: tuple[float, float, float]  # the trunk frame in the support link's frame
 
 
-def write_urdfs(layout: Layout, device: Device, folder: Path) -> list[Path]:
-    """One URDF per multibody of :data:`~bench.plant.params.BODIES`, written into ``folder``."""
+def write_urdfs(
+    layout: Layout,
+    device: Device,
+    folder: Path,
+    split: tuple[tuple[str, tuple[str, ...]], ...] = BODIES,
+) -> list[Path]:
+    """One URDF per multibody of ``split`` (name, first joints), written into ``folder``."""
     paths: list[Path] = []
-    for name, first in BODIES:
+    for name, first in split:
         path = folder / f"{name}.urdf"
         sub = split_layout(layout, first, f"{layout.name}-{name}")
         path.write_text(render(sub, device.name, stops_in_bullet=False), encoding="utf-8")
@@ -71,8 +77,13 @@ def build_world(
     device: Device,
     dt_s: float,
     iterations: int,
+    order: tuple[str, ...] = JOINT_ORDER,
+    rhythm: Rhythm | None = None,
 ) -> World:
-    """Reset the simulation and build the world anew, at the home pose, at rest."""
+    """Reset the simulation and build the world anew, at the home pose, at rest.
+
+    ``order`` is the plant's joint vector; with ``rhythm`` (the realistic patient) the shoulder
+    constraints hold the girdle's glenoid point, set to the rhythm's position at home."""
     c = client
     pb.resetSimulation(physicsClientId=c)
     pb.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=c)
@@ -101,19 +112,19 @@ def build_world(
         pb.setJointMotorControlArray(
             body, list(range(nj)), pb.VELOCITY_CONTROL, forces=[0.0] * nj, physicsClientId=c
         )
-    missing = [j for j in JOINT_ORDER if j not in joint_at]
+    missing = [j for j in order if j not in joint_at]
     if missing:
         raise PlantError(f"joints missing after loading the URDFs: {', '.join(missing)}")
     blocks: list[tuple[int, list[int], int, int]] = []
     start = 0
     for body in bodies:
-        idx = [joint_at[j][1] for j in JOINT_ORDER if joint_at[j][0] == body]
+        idx = [joint_at[j][1] for j in order if joint_at[j][0] == body]
         blocks.append((body, idx, start, start + len(idx)))
         start += len(idx)
     for s in SIDES:
         body, j = joint_at[f"{s}_handle_phi"]
         pb.enableJointForceTorqueSensor(body, j, True, physicsClientId=c)
-    home = home_positions(c, links, joint_at, layout, device)
+    home = home_positions(c, links, joint_at, layout, device, rhythm)
     for name, val in home.items():
         body, j = joint_at[name]
         pb.resetJointState(body, j, val, 0.0, physicsClientId=c)
@@ -122,15 +133,18 @@ def build_world(
     trunk_off = layout.joint("trunk_rest").xyz
     for s in SIDES:
         ua = links[f"{s}_upper_arm"]
+        anchor = trunk
         in_trunk = tuple(a + b for a, b in zip(trunk_off, layout.shoulder_in_trunk[s], strict=True))
+        if rhythm is not None:
+            anchor, in_trunk = links[f"{s}_glenoid"], (0.0, 0.0, 0.0)
         cid = pb.createConstraint(
-            trunk[0],
-            trunk[1],
+            anchor[0],
+            anchor[1],
             ua[0],
             ua[1],
             pb.JOINT_POINT2POINT,
             [0.0, 0.0, 0.0],
-            in_com(c, trunk, in_trunk),
+            in_com(c, anchor, in_trunk),
             in_com(c, ua, layout.shoulder_in_upper_arm[s]),
             physicsClientId=c,
         )
@@ -158,11 +172,13 @@ def home_positions(
     joint_at: dict[str, Where],
     layout: Layout,
     device: Device,
+    rhythm: Rhythm | None = None,
 ) -> dict[str, float]:
     """Setup axes at their defaults, each arm at the trajectory's centre pose.
 
-    The grip pose that puts the shoulder on the trunk is found with Bullet's own forward
-    kinematics (arm joints set, then the handle shifted), not with bench.kinematics.
+    The grip pose that puts the shoulder on the trunk (realistic patient: on the glenoid point,
+    at the rhythm's position for that pose) is found with Bullet's own forward kinematics (arm
+    joints set, then the handle shifted), not with bench.kinematics.
     """
     c = client
     m = device.machine
@@ -180,6 +196,10 @@ def home_positions(
         home[f"{s}_elbow"] = q[1]
         home[f"{s}_handle_x"] = hx
         home[f"{s}_handle_z"] = hz
+        if rhythm is not None:
+            dx, dy = rhythm.offset(q[0])
+            home[f"{s}_girdle_x"], home[f"{s}_girdle_z"] = dx, -dy  # M.Z = -P.y
+            home[f"{s}_hand_shift_x"] = home[f"{s}_hand_shift_z"] = 0.0
     for name, val in home.items():
         pb.resetJointState(*joint_at[name], val, 0.0, physicsClientId=c)
     trunk = link_state(c, links, "abdominal_support")
@@ -189,6 +209,8 @@ def home_positions(
         sh = pb.multiplyTransforms(ua[4], ua[5], layout.shoulder_in_upper_arm[s], (0, 0, 0, 1))[0]
         pt = tuple(a + b for a, b in zip(off, layout.shoulder_in_trunk[s], strict=True))
         target = pb.multiplyTransforms(trunk[4], trunk[5], pt, (0, 0, 0, 1))[0]
+        if rhythm is not None:
+            target = link_state(c, links, f"{s}_glenoid")[4]
         home[f"{s}_handle_x"] = hx + target[0] - sh[0]
         home[f"{s}_handle_z"] = hz + target[2] - sh[2]
         for ax in ("handle_x", "handle_z"):

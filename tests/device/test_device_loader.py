@@ -178,3 +178,86 @@ def test_bad_patient_file_names_its_own_file(tmp_path: Path) -> None:
     assert info.value.path == str(bad)
     assert info.value.key == "forearm_m"
     assert info.value.line == _line_of(bad.read_text(), "forearm_m: -1")
+
+
+PATIENT_CASES = [
+    # (old text, new text, key expected, fragment of the message, line needle): a bad parameter
+    # of the realistic patient model, or of the anatomical ranges it uses
+    (
+        "    stiffness_N_per_m: 10000.0",
+        "    stiffness_N_per_m: .nan",
+        "realistic.grip.stiffness_N_per_m",
+        "nan is not a finite number",
+        "stiffness_N_per_m: .nan",
+    ),
+    (
+        "    stiffness_N_per_m: 20000.0",
+        "    stiffness_N_per_m: -20000.0",
+        "realistic.shoulder_girdle.stiffness_N_per_m",
+        "must be > 0",
+        "stiffness_N_per_m: -20000.0",
+    ),
+    (
+        "  elbow: [0.0, 145.0]",
+        "  elbow: [145.0, 0.0]",
+        "joint_limits_deg.elbow",
+        "range min 145.0 > max 0.0",
+        "elbow: [145.0, 0.0]",
+    ),
+    (
+        "    elbow: {k1_Nm: 1.0, k2_per_rad: 12.0,",
+        "    elbow: {k1_Nm: 1.0, k2_per_rad: 0.0,",
+        "realistic.passive_moments.elbow.k2_per_rad",
+        "must be > 0",
+        "elbow: {k1_Nm: 1.0, k2_per_rad: 0.0",
+    ),
+    (
+        "    sc_to_gh_m: 0.1625",
+        "    sc_to_gh_m: .inf",
+        "realistic.shoulder_girdle.sc_to_gh_m",
+        "inf is not a finite number",
+        "sc_to_gh_m: .inf",
+    ),
+    (
+        "name: male_p50\n",
+        "name: male_p50\nmodel: springy\n",
+        "model",
+        "springy",
+        "model: springy",
+    ),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "key", "fragment", "needle"), PATIENT_CASES)
+def test_bad_realistic_patient_parameter_names_file_line_and_key(
+    tmp_path: Path, old: str, new: str, key: str, fragment: str, needle: str
+) -> None:
+    bad = _edited(tmp_path, old, new, src=patient_files()["male_p50"])
+    with pytest.raises(DeviceError) as info:
+        load_device(patient=bad)
+    err = info.value
+    msg = str(err)
+    assert err.path == str(bad), msg
+    assert err.key == key, msg
+    assert fragment in msg
+    assert err.line == _line_of(bad.read_text(), needle), msg
+
+
+def test_a_realistic_model_without_its_section_is_refused(tmp_path: Path) -> None:
+    text = patient_files()["male_p50"].read_text()
+    cut = text.index("realistic:\n")
+    bad = tmp_path / "bare.yaml"
+    bad.write_text(text[:cut].replace("name: male_p50\n", "name: male_p50\nmodel: realistic\n"))
+    with pytest.raises(DeviceError) as info:
+        load_device(patient=bad)
+    assert info.value.key == "model"
+    assert "needs the patient's 'realistic' section" in str(info.value)
+
+
+def test_every_shipped_patient_has_the_realistic_model_and_defaults_to_rigid() -> None:
+    for name in [None, *patient_files()]:
+        p = load_device(patient=name).patient
+        assert p.model == "rigid"
+        assert p.realistic is not None, p.name
+        assert p.realistic.shoulder_girdle.source and p.realistic.passive_moments.source
+        assert p.realistic.grip.basis
