@@ -58,6 +58,7 @@ COMPILED: tuple[str, ...] = (
     "bench.nodes.stepper",
     "bench.plant.readings",
     "bench.plant.drives",
+    "bench.plant.person",
     "bench.plant.params",
     "bench.plant.world",
     "bench.plant.stepping",

@@ -26,7 +26,8 @@ segments:
   thigh: {mass_fraction: 0.100, com_fraction: 0.433, gyration_fraction: 0.323}
   shank: {mass_fraction: 0.0465, com_fraction: 0.433, gyration_fraction: 0.302}
 joint_limits_deg:
-  # planar-chain convention (see assets/device.yaml); wider than the machine's Table 1 ranges
+  # planar-chain convention (see assets/device.yaml); wider than the machine's Table 1 ranges;
+  # the anatomical range of the realistic model's passive joint moments
   shoulder: [0.0, 200.0]
   elbow: [0.0, 145.0]
   wrist: [-70.0, 80.0]
