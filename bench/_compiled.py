@@ -57,6 +57,11 @@ COMPILED: tuple[str, ...] = (
     "bench.nodes.stepper",
     "bench.plant.readings",
     "bench.plant.drives",
+    "bench.plant.person",
+    "bench.plant.params",
+    "bench.plant.world",
+    "bench.plant.stepping",
+    "bench.plant.truth",
     "bench.plant.pybullet_plant",
     "bench.protocol.enums",
 )
