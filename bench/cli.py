@@ -91,7 +91,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         return EXIT_INVALID
     report_dir = Path(args.report)
     meta = {"bus": args.bus, "firmware": args.firmware, "clock": args.clock, "seed": args.seed}
-    writer = ReportWriter(report_dir, meta={k: v for k, v in meta.items() if v is not None})
+    writer = ReportWriter(
+        report_dir, meta={k: v for k, v in meta.items() if v is not None}, video=args.video
+    )
     results = []
     interrupted = False
     tty = sys.stderr.isatty()
@@ -110,7 +112,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             )
             out = run.run()
             bar.done()
-            writer.add(out.result, out.series)
+            writer.add(out.result, out.series, record=out.record)
             results.append(out.result)
             mark = "PASS" if out.result.passed else "FAIL"
             print(f"{mark} {out.result.name}  ({out.result.sim_time_s:.1f} s sim, "
@@ -129,7 +131,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         writer.close(finished=not interrupted)
     print()
     print(format_table(read_report(report_dir)))
-    print(f"report: {writer.json_path}, {writer.junit_path}")
+    print(f"report: {writer.json_path}, {writer.junit_path}, {writer.html_path}")
     if interrupted:
         print("run interrupted: the report holds the scenarios finished so far", file=sys.stderr)
         return EXIT_FAILED
@@ -174,6 +176,10 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
     report = read_report(args.dir)
     print(format_table(report))
+    if args.html:
+        from bench.report.html import write_index
+
+        print(f"page: {write_index(args.dir)}")
     return exit_code(report.results)
 
 
@@ -229,6 +235,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=None, help="override the scenarios' seeds")
     p.add_argument("--report", default="reports", help="report directory (default: reports)")
     p.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
+    p.add_argument(
+        "--video",
+        choices=("none", "failed", "all"),
+        default="failed",
+        help="replays of the machine in index.html: round each failed check (default), "
+        "whole scenarios, or none",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE")
     p.set_defaults(func=_cmd_run)
@@ -268,6 +281,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("show", help="summary table of a report directory")
     p.add_argument("dir", help="a report directory (with report.json)")
+    p.add_argument(
+        "--html", action="store_true", help="also (re)write DIR/index.html from what is there"
+    )
     p.set_defaults(func=_cmd_show)
     return parser
 

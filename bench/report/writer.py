@@ -3,7 +3,9 @@
 The runner holds one :class:`ReportWriter` for a run and calls :meth:`ReportWriter.add` after
 each scenario; ``report.json`` and ``junit.xml`` are rewritten atomically each time and the
 scenario's plots are written once, so a crash mid-run leaves what was written so far (with
-``"finished": false`` in ``report.json``).
+``"finished": false`` in ``report.json``). ``index.html`` (:mod:`bench.report.html`) is
+rewritten with them, and the machine's replays (:mod:`bench.report.video`) are rendered from the
+run record after each scenario as ``video`` asks (``none``, ``failed``, ``all``).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from bench.report.files import atomic_write_text
 from bench.report.json_report import REPORT_JSON, utc_now, write_report_json
 from bench.report.junit import JUNIT_XML, write_junit
 from bench.report.results import ScenarioResult, Timeseries
@@ -31,14 +34,30 @@ class ReportWriter:
     """Accumulates scenario results and keeps the report directory up to date."""
 
     def __init__(
-        self, directory: str | Path, meta: Mapping[str, Any] | None = None, plots: bool = True
+        self,
+        directory: str | Path,
+        meta: Mapping[str, Any] | None = None,
+        plots: bool = True,
+        *,
+        html: bool = True,
+        video: str = "none",
+        video_options: Any = None,
     ) -> None:
+        from bench.report.video import VIDEO_MODES
+
+        if video not in VIDEO_MODES:
+            raise ValueError(f"video mode '{video}': expected one of {', '.join(VIDEO_MODES)}")
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
         self.meta = dict(meta or {})
         self.plots_enabled = plots
+        self.html_enabled = html
+        self.video = video
+        self.video_options = video_options
         self.results: list[ScenarioResult] = []
         self.plots: dict[str, list[str]] = {}
+        self.videos: dict[str, list[Any]] = {}
+        self._sections: list[str] = []
         self.started_utc = utc_now()
         self.finished = False
         self._flush()
@@ -51,15 +70,58 @@ class ReportWriter:
     def junit_path(self) -> Path:
         return self.directory / JUNIT_XML
 
-    def add(self, result: ScenarioResult, series: Timeseries | None = None) -> None:
-        """Record one scenario (plots first, so report.json never names a missing PNG)."""
+    @property
+    def html_path(self) -> Path:
+        from bench.report.html import INDEX_HTML
+
+        return self.directory / INDEX_HTML
+
+    def add(
+        self, result: ScenarioResult, series: Timeseries | None = None, record: Any = None
+    ) -> None:
+        """Record one scenario (plots first, so report.json never names a missing PNG).
+
+        ``record``: the scenario's :class:`bench.scenario.record.RunRecord`, for the extra plots,
+        the page's timeline and the replays; when not given, ``SLUG.npz``/``SLUG.json`` in the
+        directory are read if they are there.
+        """
         if any(r.name == result.name for r in self.results):
             raise ValueError(f"scenario '{result.name}' is already in the report")
+        base = slug(result.name)
+        record_error = ""
+        if record is None and (self.html_enabled or self.video != "none" or self.plots_enabled):
+            from bench.report.html import load_record
+
+            record, record_error = load_record(self.directory, base)
         files: list[str] = []
         if series is not None and self.plots_enabled:
             files = self._plot(result, series)
+        if record is not None and self.plots_enabled:
+            files += self._record_plots(result, record)
         self.results.append(result)
         self.plots[result.name] = files
+        scan = None
+        if self.html_enabled or self.video != "none":
+            from bench.report.html import scenario_log
+
+            scan = scenario_log(self.directory, base, result, record)
+        clips = self._videos(result, record, scan)
+        self.videos[result.name] = clips
+        if self.html_enabled:
+            from bench.report.html import scenario_section
+
+            self._sections.append(
+                scenario_section(
+                    len(self.results) - 1,
+                    result,
+                    self.directory,
+                    plots=files,
+                    videos=clips,
+                    record=record,
+                    record_error=record_error,
+                    scan=scan,
+                )
+            )
         self._flush()
 
     def _plot(self, result: ScenarioResult, series: Timeseries) -> list[str]:
@@ -77,6 +139,38 @@ class ReportWriter:
             files.append(handle.name)
         return files
 
+    def _record_plots(self, result: ScenarioResult, record: Any) -> list[str]:
+        """The plots that need the record: alternation, lateral bend, handle forces."""
+        from bench.report.plots import record_plots
+
+        try:
+            return [
+                p.name for p in record_plots(self.directory, slug(result.name), record, result.name)
+            ]
+        except Exception:  # a plot must not cost the report
+            log.exception("%s: could not draw the record's plots", result.name)
+            return []
+
+    def _videos(self, result: ScenarioResult, record: Any, scan: Any) -> list[Any]:
+        if self.video == "none" or record is None:
+            return []
+        from bench.report.html import setup_track, state_label
+        from bench.report.video import render_clips
+
+        try:
+            return render_clips(
+                self.directory,
+                result,
+                record,
+                self.video,
+                setup=setup_track(scan),
+                options=self.video_options,
+                state_name=state_label,
+            )
+        except Exception:  # a replay must not cost the report
+            log.exception("%s: could not render the replay", result.name)
+            return []
+
     def close(self, finished: bool = True) -> None:
         """Mark the run finished (or not) and write the final files."""
         self.finished = finished
@@ -92,6 +186,18 @@ class ReportWriter:
             plots=self.plots,
         )
         write_junit(self.junit_path, self.results)
+        if self.html_enabled:
+            from bench.report.html import page
+
+            text = page(
+                self.results,
+                self._sections,
+                finished=self.finished,
+                started_utc=self.started_utc,
+                updated_utc=utc_now(),
+                meta=self.meta,
+            )
+            atomic_write_text(self.html_path, text)
         log.debug("report: %d scenario(s) in %s", len(self.results), self.directory)
 
     def __enter__(self) -> ReportWriter:
