@@ -97,16 +97,16 @@ def clip_windows(
     start, end = float(record.t_s[0]), float(record.t_s[-1])
     if mode == "all":
         return [((), start, end)]
-    windows: dict[tuple[float, float], list[int]] = {}
+    windows: dict[tuple[float, float], tuple[float, float, list[int]]] = {}
     for i, c in enumerate(result.checks):
         if c.passed:
             continue
         t = end if c.t_s is None or not math.isfinite(c.t_s) else min(max(c.t_s, start), end)
-        key = (round(max(start, t - opt.before_s), 2), round(min(end, t + opt.after_s), 2))
-        windows.setdefault(key, []).append(i)
+        t0, t1 = max(start, t - opt.before_s), min(end, t + opt.after_s)
+        windows.setdefault((round(t0, 2), round(t1, 2)), (t0, t1, []))[2].append(i)
     if not windows and not result.passed:  # an error or an interruption: the end of the run
-        windows[(round(max(start, end - opt.before_s), 2), round(end, 2))] = []
-    return [(tuple(c), t0, t1) for (t0, t1), c in windows.items()]
+        windows[(0.0, 0.0)] = (max(start, end - opt.before_s), end, [])
+    return [(tuple(c), t0, t1) for t0, t1, c in windows.values()]
 
 
 @dataclass
