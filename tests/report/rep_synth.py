@@ -2,8 +2,9 @@
 
 The run record is a synthetic passive crawl (:func:`bench.perf.video.synthetic_record`); the CAN
 log holds HMI commands, controller states at 50 Hz and, nearest ``FAIL_T_S``, one
-``Hmi_SessionCommand`` whose CRC byte was flipped on the wire; the result has a failing check (YAML line 31,
-a requirement id, ``t_s`` at the failure) and a passing one, and a name with markup in it.
+``Hmi_SessionCommand`` whose CRC byte was flipped on the wire; the result has a failing check
+(YAML line 31, a requirement id, ``t_s`` at the failure) and a passing one, and a name with
+markup in it.
 """
 
 from __future__ import annotations

@@ -46,9 +46,7 @@ def test_the_page_renders_its_summary_and_images(tmp_path: Path) -> None:
     d, _ = rep_synth.report_dir(tmp_path / "report", video="failed")
     url = (d / INDEX_HTML).resolve().as_uri()
     shot = tmp_path / "shot.png"
-    run = _chromium(
-        tmp_path / "profile", f"--screenshot={shot}", "--window-size=1280,2000", url
-    )
+    run = _chromium(tmp_path / "profile", f"--screenshot={shot}", "--window-size=1280,2000", url)
     assert shot.is_file(), run.stderr[-2000:]
     img = iio.imread(shot)
     assert img.shape[:2] == (2000, 1280)

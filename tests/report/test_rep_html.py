@@ -28,7 +28,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
 
 
 def _section(text: str) -> str:
-    return text[text.index("<section class=\"scenario\"") :]
+    return text[text.index('<section class="scenario"') :]
 
 
 def test_the_failed_check_comes_first_with_its_yaml_line(report: tuple[Path, str]) -> None:

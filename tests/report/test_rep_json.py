@@ -209,4 +209,4 @@ def test_a_crash_while_writing_keeps_the_previous_complete_report(
     with pytest.raises(OSError, match="disk full"):
         writer.add(_results()[1])
     assert (tmp_path / "report.json").read_text() == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["junit.xml", "report.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", "junit.xml", "report.json"]
