@@ -17,7 +17,7 @@ import sys
 import time
 
 from bench import _compiled
-from bench.controller.states import Command, Mode, State
+from bench.protocol import Command, Mode, State
 from bench.rig import BenchRig
 
 TARGET = 10.0

@@ -36,10 +36,10 @@ def synthetic_record(
     Built with :class:`bench.scenario.record.RecordBuilder` and :mod:`bench.kinematics`, for the
     benchmark and the report tests; ``active`` marks the timeline as the active mode.
     """
-    from bench.controller.plan import CrawlPlan
-    from bench.controller.states import Mode, State
     from bench.device import load_device
     from bench.kinematics import fk
+    from bench.kinematics.session import CrawlPlan
+    from bench.protocol import Mode, State
     from bench.scenario.record import Limits, RecordBuilder, SideSample, TailSample
 
     dev = load_device()

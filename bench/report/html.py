@@ -854,7 +854,7 @@ def setup_track(scan: LogScan | None) -> SetupTrack | None:
 
 
 def state_label(state: int, mode: int, fault: int) -> str:
-    """``Running (PassiveSynchronous)``, ``Fault (fault ForceCap)``: the DBC's names."""
+    """``Running (PassiveSync)``, ``Fault (fault ForceCap)``: the DBC's names."""
     name = choice_name(CONTROLLER_STATE, "State", state)
     if fault:
         return f"{name} (fault {choice_name(CONTROLLER_STATE, 'FaultCode', fault)})"

@@ -133,7 +133,7 @@ def alternation(record: Any) -> float | None:
 def wants_left_right(record: Any) -> bool:
     """Both arms move, and the controller ran the alternating mode or the arms moved in
     anti-phase."""
-    from bench.controller.states import Mode
+    from bench.protocol import Mode
 
     corr = alternation(record)
     if corr is None:
@@ -154,7 +154,7 @@ def wants_bend(record: Any) -> bool:
 
 def wants_forces(record: Any) -> bool:
     """The controller ran the active mode, or a handle force crossed the cap."""
-    from bench.controller.states import Mode
+    from bench.protocol import Mode
 
     have = any(_finite(s.handle_force_N).any() for s in record.sides.values())
     if not have:

@@ -91,7 +91,7 @@ def test_the_timeline_has_states_commands_and_the_failure(report: tuple[Path, st
     tl = text[text.index("<h3>Timeline</h3>") : text.index("<table class='frames'>")]
     assert "Ready" in tl and "Running" in tl
     assert re.search(r"<td>HMI</td><td>Setup</td>", tl)
-    assert re.search(r"<td>HMI</td><td>Start</td><td>mode PassiveSynchronous", tl)
+    assert re.search(r"<td>HMI</td><td>Start</td><td>mode PassiveSync", tl)
     assert re.search(r"<td>failures</td><td>tracking</td>", tl)
 
 
