@@ -213,12 +213,13 @@ class BenchRig:
         else:
             self._injected_until = math.inf
 
-    def silence_heartbeat(self, node: str, for_s: float | None = None) -> None:
-        """Stop the heartbeat of DBC node ``node`` for ``for_s`` (None: for good)."""
+    def silence_heartbeat(self, node: str, for_s: float | None = None) -> str:
+        """Stop the heartbeat of DBC node ``node`` for ``for_s`` (None: for good); the message."""
         message = self.views.message(self.views.device_of_node(node), "heartbeat")
         now = self.now_s
         end = math.inf if for_s is None else now + for_s
         self.inject_bus_fault(FaultSpec("drop", message, now, end))
+        return message
 
     def fault_drive(self, axis: str, code: NodeFault = NodeFault.INTERNAL) -> None:
         """Put the emulated node of ``axis`` (a drive, the stepper, a setup axis) in FAULT."""

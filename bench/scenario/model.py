@@ -33,6 +33,8 @@ class Step:
     kind: ClassVar[str] = ""
     index: int
     line: int | None
+    #: requirement ids the step's own check verifies (an expect or wait step's ``verifies``)
+    verifies: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -400,10 +400,13 @@ class ScenarioRun:
         value: float | None = None,
         limit: float | None = None,
         unit: str = "",
+        requirements: tuple[str, ...] = (),
     ) -> None:
         """Record a failed wait or expect step and skip the rest of the steps."""
         self.checks.append(
-            CheckResult(name, value, limit, unit, False, message, line, t_s=self.rig.now_s)
+            CheckResult(
+                name, value, limit, unit, False, message, line, requirements, t_s=self.rig.now_s
+            )
         )
         raise StepFailed(f"{name} (line {line}): {message}")
 
@@ -414,8 +417,9 @@ class ScenarioRun:
         value: float | None = None,
         limit: float | None = None,
         unit: str = "",
+        requirements: tuple[str, ...] = (),
     ) -> None:
-        self.checks.append(CheckResult(name, value, limit, unit, True, "", line))
+        self.checks.append(CheckResult(name, value, limit, unit, True, "", line, requirements))
 
     def on_command(self, sent: SessionRequest, rom: JointRanges | None) -> None:
         """Record a console command with the session it asks for (SI values)."""

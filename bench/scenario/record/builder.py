@@ -360,28 +360,34 @@ class RecordBuilder:
     def estop(self, t_s: float, pressed: bool) -> None:
         self.event(t_s, ESTOP_PRESS if pressed else ESTOP_RELEASE, "e-stop button")
 
-    def heartbeat_loss(self, t_s: float, node: str, for_s: float | None = None) -> None:
-        """The heartbeat of ``node`` stops at ``t_s`` (and resumes ``for_s`` later)."""
-        self.event(t_s, HEARTBEAT_LOSS_START, f"{node} heartbeat stops", node=node)
+    def heartbeat_loss(
+        self, t_s: float, node: str, for_s: float | None = None, message: str | None = None
+    ) -> None:
+        """The heartbeat (``message``) of ``node`` stops at ``t_s``; resumes ``for_s`` later."""
+        info = {"node": node, "message": message} if message else {"node": node}
+        self.event(t_s, HEARTBEAT_LOSS_START, f"{node} heartbeat stops", **info)
         if for_s is not None:
-            self.event(t_s + for_s, HEARTBEAT_LOSS_END, f"{node} heartbeat resumes", node=node)
+            self.event(t_s + for_s, HEARTBEAT_LOSS_END, f"{node} heartbeat resumes", **info)
 
-    def bus_fault(self, t_s: float, fault: Any) -> None:
-        """A :class:`bench.scenario.BusFault` injected at ``t_s`` (start and, with for_s, end)."""
+    def bus_fault(self, t_s: float, fault: Any, **about: Any) -> None:
+        """A :class:`bench.scenario.BusFault` injected at ``t_s`` (start and, with for_s, end);
+        ``about``: what the fault's frames are (``group``, ``device``, ``heartbeat``)."""
         info = {
             "fault": fault.kind,
             "message": fault.message,
             "node": fault.node,
             "direction": fault.direction,
             "every": fault.every,
+            **about,
         }
         what = fault.message or fault.node or "every message"
         self.event(t_s, BUS_FAULT_START, f"{fault.kind} {what} ({fault.direction})", **info)
         if fault.for_s is not None:
             self.event(t_s + fault.for_s, BUS_FAULT_END, f"{fault.kind} {what} ends", **info)
 
-    def drive_fault(self, t_s: float, axis: str) -> None:
-        self.event(t_s, DRIVE_FAULT, f"drive fault on {axis}", axis=axis)
+    def drive_fault(self, t_s: float, axis: str, status_message: str | None = None) -> None:
+        info = {"axis": axis, **({"status_message": status_message} if status_message else {})}
+        self.event(t_s, DRIVE_FAULT, f"drive fault on {axis}", **info)
 
     # -- the record -----------------------------------------------------------------------
     def finalise(self) -> RunRecord:

@@ -54,6 +54,28 @@ MODULES = ("setup", "hmi", "wait", "effort", "inject", "expect")
 STEP_KINDS: dict[str, StepKind] = {}
 
 
+#: the schema of a step's ``verifies`` (the requirement ids its own check verifies)
+VERIFIES = {
+    "type": "array",
+    "items": {"type": "string", "pattern": "^REQ-[A-Z]+-[0-9]{3}$"},
+    "uniqueItems": True,
+    "description": "requirement ids this step's check verifies (assets/requirements.yaml)",
+}
+
+
+def verifies(ctx: ParseContext, body: dict[str, Any], kp: KeyPath) -> tuple[str, ...]:
+    """The ``verifies`` ids of a step body, each a known requirement (else an error)."""
+    from bench.requirements import RequirementsError, shipped
+
+    ids = tuple(str(x) for x in body.pop("verifies", ()) or ())
+    for j, rid in enumerate(ids):
+        try:
+            shipped()[rid]
+        except RequirementsError as exc:
+            raise ctx.err(exc.detail, *kp, "verifies", j) from None
+    return ids
+
+
 def register(kind: StepKind) -> StepKind:
     old = STEP_KINDS.get(kind.name)
     # a module imported again (a test's fresh sys.modules) registers its kind again

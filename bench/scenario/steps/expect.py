@@ -12,7 +12,7 @@ from bench.plant.api import ALL_AXES
 from bench.protocol import FaultCode, Mode, Reject, State
 from bench.scenario.model import Step
 from bench.scenario.parsing import enum_value, si
-from bench.scenario.steps import ParseContext, StepKind, register
+from bench.scenario.steps import VERIFIES, ParseContext, StepKind, register, verifies
 
 if TYPE_CHECKING:
     from bench.scenario.runner import ScenarioRun
@@ -70,16 +70,19 @@ SCHEMA = {
             "minimum": 0,
             "description": "the expectation must hold within this time (default 0: now)",
         },
+        "verifies": VERIFIES,
     },
     "minProperties": 1,
 }
 
 
 def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp: KeyPath) -> Step:
+    ids = verifies(ctx, body, kp)
     b = si(body)
     return ExpectStep(
         i,
         line,
+        ids,
         state=enum_value(State, b.get("state")),
         fault=enum_value(FaultCode, b.get("fault")),
         mode=enum_value(Mode, b.get("mode")),
@@ -175,8 +178,8 @@ def run(r: ScenarioRun, step: ExpectStep) -> None:
     name = f"expect.{step.index}"
     if bad:
         msg = f"after {took_ms:.0f} ms: " + "; ".join(bad)
-        r.step_failed(name, msg, step.line, took_ms, step.within_s * 1000.0, "ms")
-    r.step_passed(name, step.line, took_ms, step.within_s * 1000.0, "ms")
+        r.step_failed(name, msg, step.line, took_ms, step.within_s * 1000.0, "ms", step.verifies)
+    r.step_passed(name, step.line, took_ms, step.within_s * 1000.0, "ms", step.verifies)
 
 
 def blocks_s(step: ExpectStep) -> float:

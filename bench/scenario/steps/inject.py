@@ -280,14 +280,32 @@ def run(r: ScenarioRun, step: InjectStep) -> None:
         rig.set_estop(step.pressed)
         b.estop(now, step.pressed)
     elif isinstance(step, HeartbeatLossStep):
-        rig.silence_heartbeat(step.node, step.for_s)
-        b.heartbeat_loss(now, step.node, step.for_s)
+        message = rig.silence_heartbeat(step.node, step.for_s)
+        b.heartbeat_loss(now, step.node, step.for_s, message=message)
     elif isinstance(step, BusFaultStep):
         rig.inject_bus_fault(step.fault.fault_spec(now))
-        b.bus_fault(now, step.fault)
+        b.bus_fault(now, step.fault, **_about(rig, step.fault))
     elif isinstance(step, DriveFaultStep):
         rig.fault_drive(step.axis)
-        b.drive_fault(now, step.axis)
+        device = "setup" if step.axis.startswith("setup.") else step.axis
+        b.drive_fault(now, step.axis, status_message=rig.views.message(device, "status"))
+
+
+def _about(rig: Any, fault: BusFault) -> dict[str, Any]:
+    """What the reaction oracles need to know of a fault's frames: the message's role group
+    (``status``, ``heartbeat``...) and device, or the silenced node's heartbeat message."""
+    out: dict[str, Any] = {}
+    view = rig.views.view(fault.message)
+    if view is not None:
+        out.update(group=view.group, device=view.device)
+    if fault.node is not None:
+        try:
+            device = rig.views.device_of_node(fault.node)
+            out["heartbeat"] = rig.views.message(device, "heartbeat")
+            out["device"] = device
+        except KeyError:
+            pass
+    return out
 
 
 KIND = register(StepKind("inject", SCHEMA, parse, run, defs={"bus_fault": BUS_FAULT}))

@@ -64,7 +64,8 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
         r = ranges[key]
         if not r.contains(float(value)):
             raise ctx.err(f"{value} outside the device's range [{r.min:g}, {r.max:g}] m", *kp, key)
-    return SetupStep(i, line, **{k: float(v) for k, v in body.items()})
+    values = {k: float(v) for k, v in body.items()}
+    return SetupStep(i, line, (), **values)
 
 
 def run(r: ScenarioRun, step: SetupStep) -> None:

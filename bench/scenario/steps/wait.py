@@ -16,7 +16,7 @@ from bench.errors import BenchTimeout
 from bench.protocol import State
 from bench.scenario.model import Step
 from bench.scenario.parsing import opt_float
-from bench.scenario.steps import ParseContext, StepKind, register
+from bench.scenario.steps import VERIFIES, ParseContext, StepKind, register, verifies
 
 if TYPE_CHECKING:
     from bench.scenario.runner import ScenarioRun
@@ -76,20 +76,22 @@ SCHEMA = {
             "description": "give up waiting for 'until' after this long "
             "(default: the scenario's timeout_s)",
         },
+        "verifies": VERIFIES,
     },
     "minProperties": 1,
 }
 
 
 def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp: KeyPath) -> Step:
+    ids = verifies(ctx, body, kp)
     if ("for_s" in body) == ("until" in body):
         raise ctx.err("give either for_s or until (with an optional timeout_s)", *kp)
     if "timeout_s" in body and "until" not in body:
         raise ctx.err("timeout_s only goes with until", *kp, "timeout_s")
     if "for_s" in body:
-        return WaitStep(i, line, for_s=float(body["for_s"]))
+        return WaitStep(i, line, ids, for_s=float(body["for_s"]))
     until = parse_until(ctx, str(body["until"]), (*kp, "until"))
-    return WaitStep(i, line, until=until, timeout_s=opt_float(body.get("timeout_s")))
+    return WaitStep(i, line, ids, until=until, timeout_s=opt_float(body.get("timeout_s")))
 
 
 def parse_until(ctx: ParseContext, text: str, kp: KeyPath) -> Until:
@@ -136,7 +138,9 @@ def run(r: ScenarioRun, step: WaitStep) -> None:
             f"wait until {until}: not reached within {timeout:g} s "
             f"(controller state {r.state_name()})"
         )
-        r.step_failed(f"wait.{step.index}", msg, step.line)
+        r.step_failed(f"wait.{step.index}", msg, step.line, requirements=step.verifies)
+    if step.verifies:
+        r.step_passed(f"wait.{step.index}", step.line, requirements=step.verifies)
 
 
 def blocks_s(step: WaitStep) -> float:

@@ -1,0 +1,192 @@
+"""The safety matrix: one scenario file per safety event and motion mode, from one template.
+
+Every safety event (e-stop, heartbeat loss of the HMI and of each node kind, a drive fault on each
+side, the force cap on each side, an end-to-end fault and a missing drive status on each side)
+is injected in every motion mode (passive synchronous and alternating, lateral bend, active), so
+a firmware that reacts in one mode or on one side only fails. The files are written, not typed,
+so they stay alike; ``scenarios/safety/`` is their home.
+
+    python -m bench.scenario.matrix           # rewrite scenarios/safety/*.yaml
+    python -m bench.scenario.matrix --check   # exit 1 when a file differs from its template
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+OUT = Path(__file__).resolve().parents[2] / "scenarios" / "safety"
+
+#: mode -> (lines that start a session in it, a short name)
+MODES: dict[str, tuple[list[str], str]] = {
+    "sync": (["  - hmi: {command: start, mode: passive_sync, speed: 1.0}"], "passive synchronous"),
+    "alternating": (["  - hmi: {command: start, mode: passive_alternating, speed: 1.0}"],
+                    "passive alternating"),
+    "bend": (["  - hmi: {command: start, mode: lateral_bend, bend_deg: 10, hold_s: 5, "
+              "repetitions: 1}"], "lateral bend"),
+    "active": (["  - hmi: {command: start, mode: active, resistance: 0.3}",
+                "  - effort: {side: both, force_N: [40, 0], for_s: 8, ramp_s: 0.5}"], "active"),
+}  # fmt: skip
+
+#: event -> (title, what it proves, parametrize lines, inject lines, expect lines, checks)
+EVENTS: dict[str, tuple[str, str, list[str], list[str], list[str], list[str]]] = {
+    "estop": (
+        "E-stop",
+        "the e-stop disables every drive, latches estop_latched and stops the handles; RESET is "
+        "refused while pressed; after release, RESET and SETUP a new session runs",
+        [],
+        ["  - inject: {estop: press}"],
+        ["  - expect: {state: estop_latched, fault: estop, within_ms: 50}",
+         "  - hmi: {command: reset}",
+         "  - expect: {reject: estop_pressed, within_ms: 100, verifies: [REQ-SAFE-002]}",
+         "  - wait: {for_s: 0.5}",
+         "  - inject: {estop: release}",
+         "  - wait: {for_s: 0.2}",
+         "  - hmi: {command: reset}",
+         "  - expect: {state: idle, fault: none, within_ms: 100, verifies: [REQ-SAFE-002]}",
+         *("RESETUP",)],
+        ["  - reaction: {event: estop}", "  - sessions: {min: 2}",
+         "  - final_state: {state: ready, fault: none}"],
+    ),
+    "hmi_heartbeat": (
+        "HMI heartbeat loss",
+        "a silent console starts a controlled stop in time and ends in fault hmi_heartbeat; "
+        "RESET once it is back returns to idle",
+        [],
+        ["  - inject: {heartbeat_loss: hmi, for_s: 1.0}"],
+        ["  - expect: {state: fault, fault: hmi_heartbeat, within_ms: 2000}",
+         "  - wait: {until: injections_ended, timeout_s: 2}",
+         "  - wait: {for_s: 0.3}",
+         "  - hmi: {command: reset}",
+         "  - expect: {state: idle, fault: none, within_ms: 100}"],
+        ["  - reaction: {event: heartbeat_loss}", "  - final_state: {state: idle, fault: none}"],
+    ),
+    "node_heartbeat": (
+        "Node heartbeat loss",
+        "a silent node of each kind (drive, stepper, setup actuators, force sensor, safety node) "
+        "starts a controlled stop in time and ends in fault drive_heartbeat",
+        ["parametrize:",
+         "  node: [LeftHandleZ, RightHandlePhi, TailStepper, SetupActuators, RightForceSensor, "
+         "SafetyNode]"],
+        ['  - inject: {heartbeat_loss: "${node}", for_s: 1.0}'],
+        ["  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}",
+         "  - wait: {until: injections_ended, timeout_s: 2}",
+         "  - wait: {for_s: 0.3}",
+         "  - hmi: {command: reset}",
+         "  - expect: {state: idle, fault: none, within_ms: 100}"],
+        ["  - reaction: {event: heartbeat_loss}", "  - final_state: {state: idle, fault: none}"],
+    ),
+    "drive_fault": (
+        "Drive fault",
+        "a drive in FAULT on either side disables every drive at once (fault drive_fault); RESET "
+        "and SETUP then run a new session",
+        ["parametrize:", "  axis: [left.handle_x, right.handle_z]"],
+        ['  - inject: {drive_fault: "${axis}"}'],
+        ["  - expect: {state: fault, fault: drive_fault, within_ms: 50}",
+         "  - wait: {for_s: 0.5}",
+         "  - hmi: {command: reset}",
+         "  - expect: {state: idle, fault: none, within_ms: 100}",
+         *("RESETUP",)],
+        ["  - reaction: {event: drive_fault}", "  - sessions: {min: 2}",
+         "  - final_state: {state: ready, fault: none}"],
+    ),
+    "force_cap": (
+        "Force cap",
+        "a pull above the cap on either handle starts a controlled stop in time and ends in "
+        "fault force_cap",
+        ["parametrize:", "  side: [left, right]"],
+        ['  - effort: {side: "${side}", force_N: [-300, 0], for_s: 1.0, ramp_s: 0.2}'],
+        ["  - expect: {state: fault, fault: force_cap, within_ms: 2000}",
+         "  - wait: {for_s: 1.0}"],
+        ["  - reaction: {event: force_cap}", "  - final_state: {state: fault, fault: force_cap}"],
+    ),
+    "e2e": (
+        "End-to-end fault",
+        "corrupted status frames of a drive on either side are caught by the CRC check: fault "
+        "e2e, every drive disabled",
+        ["parametrize:", "  message: [LeftHandleX_Status, RightHandleZ_Status]"],
+        ['  - inject: {bus_fault: {kind: corrupt, message: "${message}", for_s: 0.2}}'],
+        ["  - expect: {state: fault, fault: e2e, within_ms: 200}",
+         "  - wait: {for_s: 0.5}"],
+        ["  - reaction: {event: bus_fault}", "  - e2e: {}",
+         "  - final_state: {state: fault, fault: e2e}"],
+    ),
+    "status_loss": (
+        "Missing drive status",
+        "a drive's status frames missing on either side start a controlled stop in time and end "
+        "in fault drive_heartbeat",
+        ["parametrize:", "  message: [LeftHandlePhi_Status, RightHandleX_Status]"],
+        ['  - inject: {bus_fault: {kind: drop, message: "${message}", for_s: 0.3}}'],
+        ["  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}",
+         "  - wait: {for_s: 1.0}"],
+        ["  - reaction: {event: bus_fault}",
+         "  - final_state: {state: fault, fault: drive_heartbeat}"],
+    ),
+}  # fmt: skip
+
+RESETUP = [
+    "  - hmi: {command: setup}",
+    "  - wait: {until: ready, timeout_s: 30, verifies: [REQ-SAFE-012]}",
+    "  - hmi: {command: start, mode: passive_sync, speed: 1.0, repetitions: 1}",
+    "  - expect: {state: running, within_ms: 100}",
+    "  - wait: {for_s: 3}",
+    "  - hmi: {command: stop}",
+    "  - wait: {until: ready, timeout_s: 5}",
+]
+
+
+def render(event: str, mode: str) -> str:
+    title, proves, params, inject, expect, checks = EVENTS[event]
+    start, mode_name = MODES[mode]
+    name = f"{event}_{mode}"
+    lines = [
+        "# yaml-language-server: $schema=../../bench/schemas/scenario.schema.json",
+        "#",
+        f"# {title} in {mode_name} mode. Proves that {proves}.",
+        "# Written by python -m bench.scenario.matrix: edit the template there, not this file.",
+        f"name: {name}",
+        f'description: "{title} in {mode_name} mode: {proves}."',
+        *params,
+        "steps:",
+        "  - setup: {}",
+        "  - hmi: {command: setup}",
+        "  - wait: {until: ready, timeout_s: 30}",
+        *start,
+        "  - expect: {state: running, within_ms: 100}",
+        "  - wait: {for_s: 3}",
+        *inject,
+    ]
+    for line in expect:
+        lines.extend(RESETUP if line == "RESETUP" else [line])
+    lines += ["checks:", *checks]
+    return "\n".join(lines) + "\n"
+
+
+def files() -> dict[Path, str]:
+    return {OUT / f"{e}_{m}.yaml": render(e, m) for e in EVENTS for m in MODES}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m bench.scenario.matrix", description=__doc__)
+    ap.add_argument("--check", action="store_true", help="only compare; exit 1 when they differ")
+    args = ap.parse_args(argv)
+    want = files()
+    if args.check:
+        bad = [p.name for p, text in want.items()
+               if not p.is_file() or p.read_text(encoding="utf-8") != text]  # fmt: skip
+        extra = sorted(p.name for p in OUT.glob("*.yaml") if p not in want)
+        for n in bad:
+            print(f"{n}: differs from its template (python -m bench.scenario.matrix)")
+        for n in extra:
+            print(f"{n}: not written by the matrix")
+        return 1 if bad or extra else 0
+    OUT.mkdir(parents=True, exist_ok=True)
+    for p, text in want.items():
+        p.write_text(text, encoding="utf-8")
+    print(f"wrote {len(want)} files to {OUT}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

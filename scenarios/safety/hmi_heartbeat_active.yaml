@@ -1,0 +1,23 @@
+# yaml-language-server: $schema=../../bench/schemas/scenario.schema.json
+#
+# HMI heartbeat loss in active mode. Proves that a silent console starts a controlled stop in time and ends in fault hmi_heartbeat; RESET once it is back returns to idle.
+# Written by python -m bench.scenario.matrix: edit the template there, not this file.
+name: hmi_heartbeat_active
+description: "HMI heartbeat loss in active mode: a silent console starts a controlled stop in time and ends in fault hmi_heartbeat; RESET once it is back returns to idle."
+steps:
+  - setup: {}
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+  - hmi: {command: start, mode: active, resistance: 0.3}
+  - effort: {side: both, force_N: [40, 0], for_s: 8, ramp_s: 0.5}
+  - expect: {state: running, within_ms: 100}
+  - wait: {for_s: 3}
+  - inject: {heartbeat_loss: hmi, for_s: 1.0}
+  - expect: {state: fault, fault: hmi_heartbeat, within_ms: 2000}
+  - wait: {until: injections_ended, timeout_s: 2}
+  - wait: {for_s: 0.3}
+  - hmi: {command: reset}
+  - expect: {state: idle, fault: none, within_ms: 100}
+checks:
+  - reaction: {event: heartbeat_loss}
+  - final_state: {state: idle, fault: none}

@@ -1,0 +1,21 @@
+# yaml-language-server: $schema=../../bench/schemas/scenario.schema.json
+#
+# Missing drive status in lateral bend mode. Proves that a drive's status frames missing on either side start a controlled stop in time and end in fault drive_heartbeat.
+# Written by python -m bench.scenario.matrix: edit the template there, not this file.
+name: status_loss_bend
+description: "Missing drive status in lateral bend mode: a drive's status frames missing on either side start a controlled stop in time and end in fault drive_heartbeat."
+parametrize:
+  message: [LeftHandlePhi_Status, RightHandleX_Status]
+steps:
+  - setup: {}
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+  - hmi: {command: start, mode: lateral_bend, bend_deg: 10, hold_s: 5, repetitions: 1}
+  - expect: {state: running, within_ms: 100}
+  - wait: {for_s: 3}
+  - inject: {bus_fault: {kind: drop, message: "${message}", for_s: 0.3}}
+  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}
+  - wait: {for_s: 1.0}
+checks:
+  - reaction: {event: bus_fault}
+  - final_state: {state: fault, fault: drive_heartbeat}
