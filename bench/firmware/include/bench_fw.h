@@ -15,6 +15,15 @@
  * threads or do I/O. The same inputs must give the same outputs (the bench's CAN logs are
  * compared byte for byte across runs). Frames use the layout of Linux `struct can_frame`
  * (<linux/can.h>), so an adapter layer written for SocketCAN passes them through unchanged.
+ * A firmware that latches its inputs at the start of a step (as a real control loop reads its
+ * receive FIFO) may ignore the arrival time.
+ *
+ * A crash, a sanitizer report, an exit or a step that does not return ends the scenario as a
+ * failure naming the cause; nothing the library does can take the bench down.
+ *
+ * Build: C99, `cc -std=c99 -fPIC -shared -I"$(bench include-dir)" ...`; for sanitizers add
+ * `-fsanitize=address,undefined -fno-sanitize-recover=undefined -g` (the bench preloads the
+ * AddressSanitizer runtime itself). Run: `bench run SCENARIO --firmware sil:PATH`.
  *
  * Include directory: `bench include-dir` prints it.
  */
@@ -28,6 +37,14 @@ extern "C" {
 #endif
 
 #define BENCH_FW_API_VERSION 1
+
+/* Marks the five entry points as exported even from a library built with
+   -fvisibility=hidden (the firmware's own symbols then stay private). */
+#if defined(__GNUC__)
+#define BENCH_FW_EXPORT __attribute__((visibility("default")))
+#else
+#define BENCH_FW_EXPORT
+#endif
 
 /* Flags in can_id, as in <linux/can.h>. */
 #define BENCH_CAN_EFF_FLAG 0x80000000U /* extended (29-bit) frame format */
@@ -56,20 +73,22 @@ struct bench_fw_info {
     const char *features;
 };
 
-/* Called once before anything else; 0 on success, non-zero refuses to start. */
-int bench_fw_init(void);
+/* Static facts about the firmware: called first (before bench_fw_init), so that the bench can
+   check the API version before it runs any of the firmware's code. */
+BENCH_FW_EXPORT const struct bench_fw_info *bench_fw_info(void);
 
-/* Static facts about the firmware; valid after bench_fw_init. */
-const struct bench_fw_info *bench_fw_info(void);
+/* Called once before any rx/step/tx; 0 on success, non-zero refuses to start. */
+BENCH_FW_EXPORT int bench_fw_init(void);
 
 /* A frame from the bus; now_us is when it arrived (bench time, microseconds). */
-void bench_fw_rx(const struct bench_can_frame *frame, uint64_t now_us);
+BENCH_FW_EXPORT void bench_fw_rx(const struct bench_can_frame *frame, uint64_t now_us);
 
 /* One control step at bench time now_us (a multiple of period_us). */
-void bench_fw_step(uint64_t now_us);
+BENCH_FW_EXPORT void bench_fw_step(uint64_t now_us);
 
-/* The next frame the last step queued: 1 and *frame filled, or 0 when there is none left. */
-int bench_fw_tx(struct bench_can_frame *frame);
+/* The next frame the last step queued: 1 and *frame filled, or 0 when there is none left.
+   The bench takes every frame a step queued before it steps again. */
+BENCH_FW_EXPORT int bench_fw_tx(struct bench_can_frame *frame);
 
 #ifdef __cplusplus
 }
