@@ -239,7 +239,8 @@ class SilFirmware:
         self.period_s = 0.0
         self.features: frozenset[str] = frozenset()
         self.steps = 0
-        self.step_wall_s = 0.0  # wall time of the round trips (benchmarks read it)
+        self.step_wall_s = 0.0  # wall time of the steps, bus included (benchmarks read them)
+        self.library_wall_s = 0.0  # of which inside the library's rx, step and tx calls
         self._death: str | None = None
         self._closed = False
         self._proc: subprocess.Popen[bytes] | None = None
@@ -430,7 +431,9 @@ class SilFirmware:
         if kind == REPLY_ERROR:
             self._end(payload.decode("utf-8", "replace"), False)
         self._last_us = now_us
-        self._send(payload, now_us / 1e6)
+        (inside,) = struct.unpack_from("<d", payload)
+        self.library_wall_s += inside
+        self._send(memoryview(payload)[8:], now_us / 1e6)
         self.steps += 1
         self.step_wall_s += time.perf_counter() - wall0
 
@@ -457,7 +460,7 @@ class SilFirmware:
             times.append(t if lo <= t <= now_us else now_us)  # wall-clock stamps: now
         return got, times
 
-    def _send(self, payload: bytes, now_s: float) -> None:
+    def _send(self, payload: bytes | memoryview, now_s: float) -> None:
         bus = self._bus
         assert bus is not None
         for can_id, size, _, _, _, data in FRAME.iter_unpack(payload):

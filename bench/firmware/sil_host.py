@@ -13,8 +13,9 @@ The pipes carry a compact binary protocol (all little-endian):
   or the same header with ``OP_QUIT``.
 * host -> bench, one reply per request: ``<BI`` (kind, length) and ``length`` bytes:
   ``REPLY_HELLO`` (once, after loading: ``<II`` api version and period, then the name and the
-  features, each NUL-terminated), ``REPLY_FRAMES`` (the frames the step queued, 16 bytes each)
-  or ``REPLY_ERROR`` (one line of UTF-8; the host then exits).
+  features, each NUL-terminated), ``REPLY_FRAMES`` (``<d``, the seconds of wall time the step
+  spent in the library, for benchmarks, then the frames the step queued, 16 bytes each) or
+  ``REPLY_ERROR`` (one line of UTF-8; the host then exits).
 
 Before each call into the library the host writes the call's number into the first byte of
 the shared phase file, so that the bench can say where the library died.
@@ -27,6 +28,7 @@ import os
 import re
 import struct
 import sys
+import time
 from typing import Any
 
 OP_STEP, OP_QUIT = 1, 2
@@ -101,7 +103,22 @@ class _Pipe:
             view = view[n:]
 
 
+def _die_with_parent() -> None:
+    """Linux: be killed when the bench dies, even in the middle of an endless step."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+        import signal
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # the pipe's end-of-file still ends a host that is waiting
+
+
 def main(argv: list[str]) -> int:
+    _die_with_parent()
     lib_path, header_path = argv[0], argv[1]
     pipe = _Pipe(int(argv[2]), int(argv[3]))
     phase_fd = int(argv[4])
@@ -171,6 +188,7 @@ def _serve(lib_path: str, header_path: str, pipe: _Pipe, phase: mmap.mmap, fail:
     tx = ffi.new("struct bench_can_frame[]", MAX_TX + 1)
     tx_buf = ffi.buffer(tx)
     fw_rx, fw_step, fw_tx = lib.bench_fw_rx, lib.bench_fw_step, lib.bench_fw_tx
+    clock = time.perf_counter
     while True:
         phase[0] = P_WAIT
         head = pipe.read_exact(STEP_HEAD.size)
@@ -185,6 +203,7 @@ def _serve(lib_path: str, header_path: str, pipe: _Pipe, phase: mmap.mmap, fail:
         if n > rx_cap:
             rx_cap = n
             rx = ffi.new("struct bench_can_frame[]", rx_cap)
+        t0 = clock()
         if n:
             ffi.memmove(rx, body, n * FRAME_SIZE)
             times = struct.unpack_from(f"<{n}Q", body, n * FRAME_SIZE)
@@ -199,7 +218,8 @@ def _serve(lib_path: str, header_path: str, pipe: _Pipe, phase: mmap.mmap, fail:
             k += 1
             if k > MAX_TX:
                 return fail(f"bench_fw_tx gave more than {MAX_TX} frames after one step")
-        pipe.reply(REPLY_FRAMES, tx_buf[: k * FRAME_SIZE])
+        inside = struct.pack("<d", clock() - t0)
+        pipe.reply(REPLY_FRAMES, inside + tx_buf[: k * FRAME_SIZE])
 
 
 if __name__ == "__main__":

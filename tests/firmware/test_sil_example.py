@@ -139,6 +139,17 @@ def test_the_same_scenario_twice_gives_the_same_can_log(example_lib: Path, tmp_p
     assert logs[0] == logs[1]
 
 
+def test_the_socketcan_program_names_what_it_cannot_use(example_build: Path) -> None:
+    exe = str(example_build / "trainer_fw")
+    run = subprocess.run([exe, "nosuchcan0"], capture_output=True, text=True, timeout=10)
+    assert run.returncode == 1
+    assert "trainer_fw: no network interface 'nosuchcan0'" in run.stderr
+    run = subprocess.run([exe, "vcan0", "--duration", "soon"], capture_output=True, text=True)
+    assert run.returncode == 2 and "--duration soon: expected seconds >= 0" in run.stderr
+    run = subprocess.run([exe], capture_output=True, text=True)
+    assert run.returncode == 2 and "usage: trainer_fw IFNAME" in run.stderr
+
+
 @pytest.mark.vcan
 @pytest.mark.realtime
 def test_the_socketcan_program_passes_a_scenario_on_vcan0(

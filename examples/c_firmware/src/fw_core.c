@@ -455,7 +455,8 @@ static int session_problem(const struct fw *fw, enum fw_mode mode)
     }
     /* lateral bend: an angle in (0, the stage's range] */
     return fw->hmi.bend_rad == 0.0 ||
-           !(DEV_TAIL_BEND_MIN_RAD <= fw->hmi.bend_rad && fw->hmi.bend_rad <= DEV_TAIL_BEND_MAX_RAD);
+           !(DEV_TAIL_BEND_MIN_RAD <= fw->hmi.bend_rad &&
+             fw->hmi.bend_rad <= DEV_TAIL_BEND_MAX_RAD);
 }
 
 static void command(struct fw *fw, int raw, double now)
@@ -594,7 +595,8 @@ static void on_frame(struct fw *fw, const struct fw_frame *f, double now)
         struct trainer_setup_status_t m;
         trainer_setup_status_unpack(&m, f->data, f->len);
         fw->setup_meas.bed_lift = trainer_setup_status_bed_lift_decode(m.bed_lift);
-        fw->setup_meas.support_height = trainer_setup_status_support_height_decode(m.support_height);
+        fw->setup_meas.support_height =
+            trainer_setup_status_support_height_decode(m.support_height);
         fw->setup_meas.support_fore_aft =
             trainer_setup_status_support_fore_aft_decode(m.support_fore_aft);
         fw->setup_seen = 1;
@@ -615,7 +617,8 @@ static void on_frame(struct fw *fw, const struct fw_frame *f, double now)
     case TRAINER_HMI_PATIENT_SETUP_FRAME_ID: {
         struct trainer_hmi_patient_setup_t m;
         trainer_hmi_patient_setup_unpack(&m, f->data, f->len);
-        fw->hmi.patient[0] = trainer_hmi_patient_setup_abdomen_to_shoulder_decode(m.abdomen_to_shoulder);
+        fw->hmi.patient[0] =
+            trainer_hmi_patient_setup_abdomen_to_shoulder_decode(m.abdomen_to_shoulder);
         fw->hmi.patient[1] = trainer_hmi_patient_setup_upper_arm_decode(m.upper_arm);
         fw->hmi.patient[2] = trainer_hmi_patient_setup_forearm_decode(m.forearm);
         fw->hmi.patient[3] = trainer_hmi_patient_setup_wrist_to_grip_decode(m.wrist_to_grip);
@@ -1027,7 +1030,9 @@ static void send_setpoints(struct fw *fw)
         switch (i) {
         case 0: SETPOINT(fw, left_handle_x_setpoint, LEFT_HANDLE_X_SETPOINT, cmd, p, vff); break;
         case 1: SETPOINT(fw, left_handle_z_setpoint, LEFT_HANDLE_Z_SETPOINT, cmd, p, vff); break;
-        case 2: SETPOINT(fw, left_handle_phi_setpoint, LEFT_HANDLE_PHI_SETPOINT, cmd, p, vff); break;
+        case 2:
+            SETPOINT(fw, left_handle_phi_setpoint, LEFT_HANDLE_PHI_SETPOINT, cmd, p, vff);
+            break;
         case 3: SETPOINT(fw, right_handle_x_setpoint, RIGHT_HANDLE_X_SETPOINT, cmd, p, vff); break;
         case 4: SETPOINT(fw, right_handle_z_setpoint, RIGHT_HANDLE_Z_SETPOINT, cmd, p, vff); break;
         default:
@@ -1144,7 +1149,8 @@ static void send_stepper(struct fw *fw, double now)
     trainer_tail_stepper_command_init(&m);
     m.counter = (uint8_t)next_counter(fw, fw_rx_index(TRAINER_TAIL_STEPPER_COMMAND_FRAME_ID));
     PUT(m, tail_stepper_command, command,
-        clip(cmd, FW_DBC_TAIL_STEPPER_COMMAND_COMMAND_MIN, FW_DBC_TAIL_STEPPER_COMMAND_COMMAND_MAX));
+        clip(cmd, FW_DBC_TAIL_STEPPER_COMMAND_COMMAND_MIN,
+             FW_DBC_TAIL_STEPPER_COMMAND_COMMAND_MAX));
     PUT(m, tail_stepper_command, target_angle,
         clip(target, FW_DBC_TAIL_STEPPER_COMMAND_TARGET_ANGLE_MIN,
              FW_DBC_TAIL_STEPPER_COMMAND_TARGET_ANGLE_MAX));
