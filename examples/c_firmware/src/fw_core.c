@@ -965,12 +965,16 @@ static int next_counter(struct fw *fw, int index)
         queue(fw, TRAINER_##MSG##_FRAME_ID, buf_, ok_ ? len_ : -1, index_);                   \
     } while (0)
 
-/* encode a physical value into field f of struct m; a value outside the DBC range is refused */
+/* encode a physical value into field f of struct m; a value outside the DBC range (or NaN)
+   refuses the whole frame, as the bench's codec does */
 #define PUT(m, msg, field, value)                                                            \
     do {                                                                                     \
         double v_ = (value);                                                                 \
-        ok_ &= trainer_##msg##_##field##_is_in_phys_range(v_);                                \
-        (m).field = trainer_##msg##_##field##_encode(v_);                                     \
+        if (trainer_##msg##_##field##_is_in_phys_range(v_)) {                                 \
+            (m).field = trainer_##msg##_##field##_encode(v_);                                 \
+        } else {                                                                             \
+            ok_ = 0;                                                                         \
+        }                                                                                    \
     } while (0)
 
 #define SETPOINT(fw, msg, MSG, cmd, pos, vff)                                                \
