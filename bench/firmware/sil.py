@@ -34,7 +34,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import can
 
@@ -247,6 +247,7 @@ class SilFirmware:
         self._bus: can.BusABC | None = None
         self._req = self._rep = -1
         self._last_us = 0
+        self._drain: Any = None  # FastVirtualBus.drain: the waiting frames in one call
         self.log_path = Path(f"{ctx.log_stem}.firmware.txt") if ctx.log_stem is not None else None
         self._log: IO[bytes] = (
             open(self.log_path, "a+b") if self.log_path is not None else tempfile.TemporaryFile()  # noqa: SIM115
@@ -271,7 +272,10 @@ class SilFirmware:
         except ValueError as exc:
             raise self._problem(str(exc)) from None
         if elf.kind != "shared library":
-            raise self._problem(f"is an {elf.kind}, not a shared library (link it with -shared)")
+            article = "an" if elf.kind[0] in "aeiou" else "a"
+            raise self._problem(
+                f"is {article} {elf.kind}, not a shared library (link it with -shared)"
+            )
         try:
             env = child_env(self.path, elf.needed)
         except FirmwareError as exc:

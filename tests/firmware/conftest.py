@@ -6,6 +6,8 @@ compiler (or without make) skips the tests that need them, saying so.
 
 from __future__ import annotations
 
+import fcntl
+import os
 import shutil
 import subprocess
 import sys
@@ -30,18 +32,27 @@ def _compiler() -> str:
 
 @pytest.fixture(scope="session")
 def example_build(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """``make -C examples/c_firmware`` into a temporary build directory; that directory."""
+    """``make -C examples/c_firmware`` into a temporary build directory; that directory.
+
+    One build for the whole session: the xdist workers share it, one at a time under a lock
+    (the second finds it up to date).
+    """
     _compiler()
     make = shutil.which("make")
     if make is None:
         pytest.skip("no make on PATH")
-    out = tmp_path_factory.mktemp("c_firmware")
-    proc = subprocess.run(
-        [make, "-C", str(EXAMPLE), f"BUILD={out}", f"PYTHON={sys.executable}"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    shared = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        shared = shared.parent  # the session's directory, above each worker's
+    out = shared / "c_firmware_build"
+    with open(shared / "c_firmware_build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        proc = subprocess.run(
+            [make, "-C", str(EXAMPLE), f"BUILD={out}", f"PYTHON={sys.executable}"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
     assert proc.returncode == 0, (
         f"the example firmware does not build:\n{proc.stdout}\n{proc.stderr}"
     )

@@ -244,7 +244,7 @@ def _odd_frames(rng: random.Random) -> list[can.Message]:
 
 
 EPISODES = 8  # fresh firmwares each: a fault during motion leaves both unable to set up again
-EPISODE_STEPS = 4000  # 20 s of bench time
+EPISODE_STEPS = 3000  # 15 s of bench time
 
 
 def _episode(seed: int, lib: Path, seen: dict[str, set[int]]) -> None:

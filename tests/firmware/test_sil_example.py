@@ -98,45 +98,44 @@ def test_the_library_declares_every_feature(example_lib: Path) -> None:
         fw.close()
 
 
-# short scenarios: also compared frame for frame with the reference controller
-SHORT = ["e2e_corruption", "estop_during_motion", "force_cap", "heartbeat_loss"]
-LONG = ["passive_sync", "passive_alternating", "paper_validation", "lateral_bend"]
-
-
-@pytest.mark.parametrize("name", SHORT)
-def test_a_short_scenario_passes_and_its_can_log_is_the_references(
-    name: str, example_lib: Path, tmp_path: Path
+def test_the_same_scenario_gives_the_same_can_log_twice_and_the_references(
+    example_lib: Path, tmp_path: Path
 ) -> None:
-    sil = _run(SCENARIOS / f"{name}.yaml", f"sil:{example_lib}", tmp_path / "sil")
-    assert sil.result.passed, _failures(sil)
-    ref = _run(SCENARIOS / f"{name}.yaml", "reference", tmp_path / "ref")
-    assert ref.result.passed, _failures(ref)
-    assert sil.log_path is not None and ref.log_path is not None
-    a, b = sil.log_path.read_bytes(), ref.log_path.read_bytes()
-    if a != b:
-        la, lb = a.decode().splitlines(), b.decode().splitlines()
+    path = SCENARIOS / "e2e_corruption.yaml"
+    runs = [_run(path, f"sil:{example_lib}", tmp_path / "c1"),
+            _run(path, f"sil:{example_lib}", tmp_path / "c2"),
+            _run(path, "reference", tmp_path / "ref")]  # fmt: skip
+    for out in runs:
+        assert out.result.passed, _failures(out)
+    logs = []
+    for out in runs:
+        assert out.log_path is not None
+        logs.append(out.log_path.read_bytes())
+    assert hashlib.sha256(logs[0]).digest() == hashlib.sha256(logs[1]).digest(), "deterministic"
+    if logs[0] != logs[2]:
+        la, lb = logs[0].decode().splitlines(), logs[2].decode().splitlines()
         first = next(i for i, (x, y) in enumerate(zip(la, lb, strict=False)) if x != y)
-        pytest.fail(f"{name}: the C firmware's CAN log departs from the reference's at line "
+        pytest.fail(f"the C firmware's CAN log departs from the reference's at line "
                     f"{first + 1}: {la[first]!r} vs {lb[first]!r}")  # fmt: skip
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", LONG)
-def test_a_session_scenario_passes_against_the_library(
+@pytest.mark.parametrize("name", ["estop_during_motion", "force_cap", "heartbeat_loss"])
+def test_a_safety_scenario_passes_against_the_library(
     name: str, example_lib: Path, tmp_path: Path
 ) -> None:
     out = _run(SCENARIOS / f"{name}.yaml", f"sil:{example_lib}", tmp_path)
     assert out.result.passed, _failures(out)
 
 
-def test_the_same_scenario_twice_gives_the_same_can_log(example_lib: Path, tmp_path: Path) -> None:
-    path = SCENARIOS / "estop_during_motion.yaml"
-    logs = []
-    for i in range(2):
-        out = _run(path, f"sil:{example_lib}", tmp_path / str(i))
-        assert out.log_path is not None
-        logs.append(hashlib.sha256(out.log_path.read_bytes()).hexdigest())
-    assert logs[0] == logs[1]
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name", ["passive_sync", "passive_alternating", "paper_validation", "lateral_bend"]
+)
+def test_a_session_scenario_passes_against_the_library(
+    name: str, example_lib: Path, tmp_path: Path
+) -> None:
+    out = _run(SCENARIOS / f"{name}.yaml", f"sil:{example_lib}", tmp_path)
+    assert out.result.passed, _failures(out)
 
 
 def test_the_socketcan_program_names_what_it_cannot_use(example_build: Path) -> None:

@@ -70,7 +70,7 @@ def test_an_object_file_and_an_executable_are_not_shared_libraries(tmp_path: Pat
     obj, exe = tmp_path / "main.o", tmp_path / "main"
     subprocess.run([cc, "-c", str(src), "-o", str(obj)], check=True)
     subprocess.run([cc, str(src), "-o", str(exe)], check=True)
-    assert "is an relocatable object, not a shared library" in _load_error(f"sil:{obj}")
+    assert "is a relocatable object, not a shared library" in _load_error(f"sil:{obj}")
     assert "is an executable, not a shared library (link it with -shared)" in _load_error(
         f"sil:{exe}"
     )
