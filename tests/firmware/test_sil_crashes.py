@@ -83,3 +83,21 @@ def test_the_next_scenario_of_a_run_still_runs(
     for name in ("boot_wait", "boot_wait_again"):
         assert (report / f"{name}.log").stat().st_size > 0
         assert (report / f"{name}.firmware.txt").is_file()
+
+
+def test_a_library_that_cannot_load_fails_each_scenario_with_the_reason(
+    build_fixture: BuildFixture, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    lib = build_fixture("no_tx", "-DNO_TX")
+    other = tmp_path / "boot_wait_again.yaml"
+    other.write_text(SCENARIO.read_text().replace("name: boot_wait", "name: boot_wait_again"))
+    report = tmp_path / "report"
+    rc = main(["run", str(SCENARIO), str(other), "--firmware", f"sil:{lib}",
+               "--report", str(report), "-q"])  # fmt: skip
+    capsys.readouterr()
+    assert rc == 1
+    results = json.loads((report / "report.json").read_text())["scenarios"]
+    assert len(results) == 2
+    for s in results:
+        assert not s["passed"] and s["ended"] == "error"
+        assert f"firmware 'sil:{lib}': the library does not export bench_fw_tx" in s["error"], s
