@@ -38,6 +38,7 @@ from typing import IO, Any
 
 import can
 
+from bench.canbus.virtual import new_message
 from bench.firmware.api import FEATURES, Firmware, FirmwareContext, FirmwareDied, FirmwareError
 
 log = logging.getLogger(__name__)
@@ -468,17 +469,20 @@ class SilFirmware:
         bus = self._bus
         assert bus is not None
         for can_id, size, _, _, _, data in FRAME.iter_unpack(payload):
-            if can_id & ERR:
-                continue  # a firmware cannot put an error frame on the bus
             size = min(size, 8)
-            msg = can.Message(
-                timestamp=now_s,
-                arbitration_id=can_id & (0x1FFFFFFF if can_id & EFF else 0x7FF),
-                is_extended_id=bool(can_id & EFF),
-                is_remote_frame=bool(can_id & RTR),
-                dlc=size,
-                data=None if can_id & RTR else data[:size],
-            )
+            if can_id & (EFF | RTR | ERR) == 0:  # a standard data frame: the fast constructor
+                msg = new_message(can_id & 0x7FF, data[:size], now_s)
+            elif can_id & ERR:
+                continue  # a firmware cannot put an error frame on the bus
+            else:
+                msg = can.Message(
+                    timestamp=now_s,
+                    arbitration_id=can_id & (0x1FFFFFFF if can_id & EFF else 0x7FF),
+                    is_extended_id=bool(can_id & EFF),
+                    is_remote_frame=bool(can_id & RTR),
+                    dlc=size,
+                    data=None if can_id & RTR else data[:size],
+                )
             try:
                 bus.send(msg)
             except Exception as exc:  # as CanPort: a failed send is logged, the run goes on
