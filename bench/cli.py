@@ -186,6 +186,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 #: subcommands whose options are parsed by ``module.main(argv)`` (including their --help)
 PASSTHROUGH = {
+    "trace": ("bench.trace", "requirement -> checks -> verdict (exit 1: one unverified or failed)"),
     "can-budget": ("bench.canbus.budget", "print the bus-load budget message by message"),
     "vcan-up": ("bench.canbus.vcan", "bring up a SocketCAN vcan interface (needs root)"),
 }

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from bench import _compiled
-from bench.controller.states import Command, Mode, State
+from bench.protocol import Command, Mode, State
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_LIB = ROOT / "examples" / "c_firmware" / "build" / "libtrainer_fw.so"

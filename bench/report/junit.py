@@ -43,11 +43,18 @@ def junit_element(results: Sequence[ScenarioResult], name: str = "crawl-bench") 
             ("description", r.description),
         ):
             ET.SubElement(props, "property", name=key, value="" if value is None else str(value))
-        tests = failures = errors = 0
+        tests = failures = errors = skipped = 0
         for c in r.checks:
             case = _case(suite, r, c.name, c.line)
+            if c.requirements:  # the requirements the check verifies (a trace per test case)
+                cp = ET.SubElement(case, "properties")
+                for rid in c.requirements:
+                    ET.SubElement(cp, "property", name="requirement", value=rid)
             tests += 1
-            if not c.passed:
+            if not c.judged:
+                ET.SubElement(case, "skipped", message=f"not judged: {c.message}")
+                skipped += 1
+            elif not c.passed:
                 failures += 1
                 f = ET.SubElement(
                     case, "failure", message=failure_message(r, c), type="CheckFailed"
@@ -55,7 +62,6 @@ def junit_element(results: Sequence[ScenarioResult], name: str = "crawl-bench") 
                 f.text = (
                     f"value: {c.value} {c.unit}\nlimit: {c.limit} {c.unit}\n{c.message}\n"
                 ).strip()
-        skipped = 0
         if r.ended is Ending.NOT_APPLICABLE:
             case = _case(suite, r, "run", r.line)
             tests += 1

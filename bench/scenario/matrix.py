@@ -18,15 +18,18 @@ from pathlib import Path
 
 OUT = Path(__file__).resolve().parents[2] / "scenarios" / "safety"
 
-#: mode -> (lines that start a session in it, a short name)
-MODES: dict[str, tuple[list[str], str]] = {
-    "sync": (["  - hmi: {command: start, mode: passive_sync, speed: 1.0}"], "passive synchronous"),
+#: mode -> (lines that start a session in it, a short name, seconds before the event: in
+#: alternating mode the right arm first moves half a cycle, about 3.5 s, to its start pose)
+MODES: dict[str, tuple[list[str], str, float]] = {
+    "sync": (["  - hmi: {command: start, mode: passive_sync, speed: 1.0}"], "passive synchronous",
+             3.0),
     "alternating": (["  - hmi: {command: start, mode: passive_alternating, speed: 1.0}"],
-                    "passive alternating"),
+                    "passive alternating", 6.0),
     "bend": (["  - hmi: {command: start, mode: lateral_bend, bend_deg: 10, hold_s: 5, "
-              "repetitions: 1}"], "lateral bend"),
+              "repetitions: 1}"], "lateral bend", 3.0),
     "active": (["  - hmi: {command: start, mode: active, resistance: 0.3}",
-                "  - effort: {side: both, force_N: [40, 0], for_s: 8, ramp_s: 0.5}"], "active"),
+                "  - effort: {side: both, force_N: [40, 0], for_s: 8, ramp_s: 0.5}"], "active",
+               3.0),
 }  # fmt: skip
 
 #: event -> (title, what it proves, parametrize lines, inject lines, expect lines, checks)
@@ -138,7 +141,7 @@ RESETUP = [
 
 def render(event: str, mode: str) -> str:
     title, proves, params, inject, expect, checks = EVENTS[event]
-    start, mode_name = MODES[mode]
+    start, mode_name, before_s = MODES[mode]
     name = f"{event}_{mode}"
     lines = [
         "# yaml-language-server: $schema=../../bench/schemas/scenario.schema.json",
@@ -154,7 +157,7 @@ def render(event: str, mode: str) -> str:
         "  - wait: {until: ready, timeout_s: 30}",
         *start,
         "  - expect: {state: running, within_ms: 100}",
-        "  - wait: {for_s: 3}",
+        f"  - wait: {{for_s: {before_s:g}}}",
         *inject,
     ]
     for line in expect:

@@ -214,9 +214,25 @@ def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
         def fine(t0: float, p: CrawlPlan = plan, end: float = fit_end) -> float:
             return _cost(record, p, t0, end, 1)
 
+        if fit_end < lo + 0.2:  # the session ended in its approach move: no crawl to predict
+            record.alignment.append({
+                "session": n + 1, "mode": s.mode.name.lower(), "speed": s.speed,
+                "repetitions": s.repetitions, "t_command_s": s.t_command, "t_accepted_s": t_acc,
+                "approach_s": appr, "window_s": [lo, hi], "start_s": None, "start_used_s": None,
+                "late_s": 0.0, "end": f"ended at t={fit_end:.4f} s, before its crawl began",
+            })  # fmt: skip
+            continue
         free = _argmin(coarse, lo, hi + LATE_SEARCH_S, 0.01)
         free = _argmin(fine, free - 0.012, free + 0.012, 0.0005)
         used = min(max(free, lo), hi)
+        if used > fit_end:  # still approaching when it ended: nothing of the crawl to predict
+            record.alignment.append({
+                "session": n + 1, "mode": s.mode.name.lower(), "speed": s.speed,
+                "repetitions": s.repetitions, "t_command_s": s.t_command, "t_accepted_s": t_acc,
+                "approach_s": appr, "window_s": [lo, hi], "start_s": None, "start_used_s": None,
+                "late_s": 0.0, "end": f"ended at t={fit_end:.4f} s, before its crawl began",
+            })  # fmt: skip
+            continue
         end: float | None = None
         how = "to its natural end"
         if s.t_stop_command is not None and s.t_stop_command >= used:

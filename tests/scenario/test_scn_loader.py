@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from bench.cli import EXIT_OK, main
-from bench.controller.states import Command, FaultCode, Mode, Reject, State
 from bench.errors import ScenarioError
 from bench.plant.api import ALL_AXES
+from bench.protocol import Command, FaultCode, Mode, Reject, State
 from bench.scenario import (
     BusFaultStep,
     EstopStep,

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from bench.kinematics import crawl, fk, jacobian
-from bench.protocol import Command, Mode
+from bench.protocol import Command, Mode, State
 from bench.report.results import CheckResult
 from bench.requirements import requirement
 from bench.scenario.model import Check
@@ -56,6 +56,12 @@ def _session(record: RunRecord) -> tuple[dict[str, Any], float, float] | None:
         if not acc:
             return None
         later = [e.t_s for e in record.events_of(HMI_COMMAND) if e.t_s > acc[0]]
+        tl = record.timeline
+        running = np.flatnonzero((tl.t_s >= acc[0]) & (tl.state == int(State.RUNNING)))
+        if running.size:  # the session ends when the controller stops running it
+            left = np.flatnonzero((tl.t_s > tl.t_s[running[0]]) & (tl.state != int(State.RUNNING)))
+            if left.size:
+                later.append(float(tl.t_s[left[0]]))
         end = min(later) if later else float(record.t_s[-1])
         return dict(info), acc[0], end
     return None

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.protocol import Command, Mode
+from bench.protocol import Command, Mode, State
 from bench.report.results import CheckResult
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
@@ -43,7 +43,7 @@ def _rest(t: FloatArray, x: FloatArray, band: float) -> BoolArray:
 
 def _bend_sessions(record: RunRecord) -> list[dict[str, Any]]:
     return [
-        dict(e.info)
+        {**e.info, "t": e.t_s}
         for e in record.events_of(HMI_COMMAND)
         if int(e.info.get("command", -1)) == int(Command.START)
         and int(e.info.get("mode", -1)) == int(Mode.LATERAL_BEND)
@@ -69,6 +69,23 @@ def _holds(record: RunRecord, target: float) -> list[tuple[float, float, float]]
             holds.append((start, float(t[j]) - start, float(np.median(x[i : j + 1]))))
         i = j + 1
     return holds
+
+
+def _interrupted(record: RunRecord, t_start: float) -> float | None:
+    """When the bend session was cut short (a STOP, a stop or fault state), or None."""
+    tl = record.timeline
+    cut = np.flatnonzero(
+        (tl.t_s > t_start)
+        & np.isin(tl.state, [int(State.STOPPING), int(State.FAULT), int(State.ESTOP_LATCHED)])
+    )
+    stops = [
+        e.t_s
+        for e in record.events_of(HMI_COMMAND)
+        if e.t_s > t_start and int(e.info.get("command", -1)) == int(Command.STOP)
+    ]
+    times = [float(tl.t_s[cut[0]])] if cut.size else []
+    times += stops
+    return min(times) if times else None
 
 
 def _target(record: RunRecord, check: Check) -> float | None:
@@ -131,6 +148,27 @@ def bend_hold(record: RunRecord, check: Check) -> CheckResult:
     target = float(s.get("bend_rad", 0.0))
     tol = limit(check, "tol_s", "REQ-BEND-002")
     holds = _holds(record, target)
+    ended = _interrupted(record, float(s.get("t", 0.0)))
+    if ended is not None:  # a stop or a fault cut the session short: judge the whole holds only
+        holds = [h for h in holds if h[0] + h[1] < ended - REST_WINDOW_S]
+        if not holds:
+            return not_judged(
+                check,
+                f"bend_hold: the session was stopped at t={ended:.3f} s before a hold completed",
+                "s",
+            )
+        worst = max(holds, key=lambda h: abs(h[1] - hold))
+        err = abs(worst[1] - hold)
+        return result(
+            check,
+            err,
+            tol,
+            "s",
+            err <= tol,
+            f"bend_hold: {len(holds)} whole hold(s) before the stop at t={ended:.3f} s, "
+            f"worst {worst[1]:.3f} s against {hold:g} s +/- {tol:g} s",
+            t_s=worst[0],
+        )
     if not holds:
         return result(check, None, tol, "s", False, "bend_hold: no hold at the bend target")
     worst = max(holds, key=lambda h: abs(h[1] - hold))

@@ -285,6 +285,10 @@ def crawl_start(record: RunRecord, check: Check) -> list[CheckResult]:
     for a in sessions:
         name = check.name if len(sessions) == 1 else f"{check.name}.session{a['session']}"
         t_acc, appr = float(a["t_accepted_s"]), float(a["approach_s"])
+        if a.get("start_s") is None:
+            out.append(not_judged(check, f"crawl_start session {a['session']}: {a['end']}", "ms",
+                                  name=name))  # fmt: skip
+            continue
         delay_ms = (float(a["start_s"]) - t_acc - appr) * 1e3
         passed = delay_ms <= lim
         msg = (

@@ -1,0 +1,26 @@
+# yaml-language-server: $schema=../bench/schemas/scenario.schema.json
+#
+# Session parameters are checked (REQ-MOT-007). Proves that the controller refuses START before
+# SETUP (not_set_up), START without a training mode and a lateral bend of 0 deg (bad_parameter),
+# answering each with the refusal reason, and that a valid START afterwards runs.
+name: start_refusals
+description: >-
+  START is refused before SETUP, without a mode and with a bend of 0 deg, each with its reason;
+  a valid START then runs and STOP ends in ready.
+steps:
+  - setup: {}
+  - hmi: {command: start, mode: passive_sync, speed: 1.0}
+  - expect: {reject: not_set_up, within_ms: 100, verifies: [REQ-MOT-007]}
+  - expect: {state: idle}
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+  - hmi: {command: start, mode: lateral_bend, bend_deg: 0, hold_s: 2}
+  - expect: {reject: bad_parameter, within_ms: 100, verifies: [REQ-MOT-007]}
+  - expect: {state: ready}
+  - hmi: {command: start, mode: passive_sync, speed: 1.0, repetitions: 1}
+  - expect: {state: running, within_ms: 100}
+  - wait: {for_s: 3}
+  - hmi: {command: stop}
+  - wait: {until: ready, timeout_s: 5}
+checks:
+  - final_state: {state: ready, fault: none}
