@@ -385,8 +385,10 @@ requirements:
       that model within the limit.
     quantity: worst |measured - modelled| crawl time (s of eq. 4 time)
     kind: max
-    limit: 0.25
+    limit: 0.05
     unit: s
+    noise_floor: "reference: 0.002-0.016 s (bench run scenarios/active_resistance.yaml)"
+    margin: "three times the worst floor; ignoring one resistance level is off by seconds"
     source: "[paper] A.1 active training; [design] admittance model"
     parameters: {mass_kg: 4.0, damping_Ns_per_level: 8.0, dead_band_N: 5.0, max_rate: 2.0}
   - id: REQ-ACT-002

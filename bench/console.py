@@ -90,6 +90,11 @@ class Console:
         if resistance is not None:
             params["resistance"] = round(resistance * RESISTANCE_LEVELS)
         t = self._host.clock.now_s
+        if self._hmi.holding(int(command)):
+            # the controller acts on a change of the command field: the same command again
+            # while the last one is still held needs a NONE in between
+            self._hmi.command(int(Command.NONE))
+            self._host.send_now(self._hmi, "hmi.session")
         self._hmi.command(int(command), **params)
         self._host.send_now(self._hmi, "hmi.session")
         s = self._hmi.session

@@ -6,7 +6,7 @@
 name: heartbeat_loss
 description: >-
   HMI heartbeat lost for 1 s during motion: a controlled stop into fault hmi_heartbeat within
-  1 s of the loss (0.3 s to detect, 0.5 s stop ramp); RESET afterwards returns to idle.
+  0.33 s of the last heartbeat and still 0.7 s later; RESET once the HMI is back returns to idle.
 steps:
   - setup: {}
   - hmi: {command: setup}
@@ -15,7 +15,8 @@ steps:
   - wait: {for_s: 4}
   - inject: {heartbeat_loss: hmi, for_s: 1.0}
   - expect: {state: fault, fault: hmi_heartbeat, within_ms: 2000}
-  - wait: {for_s: 0.5}
+  - wait: {until: injections_ended, timeout_s: 2}  # RESET only once the HMI is back
+  - wait: {for_s: 0.3}
   - hmi: {command: reset}
   - expect: {state: idle, within_ms: 100}
 checks:

@@ -93,6 +93,10 @@ class HmiNode(Node):
         self._hold = self.hold_frames
         self.commands_sent += 1
 
+    def holding(self, command: int) -> bool:
+        """Whether the session frames still carry ``command`` from the last ``command()``."""
+        return self._hold > 0 and int(self.session["command"]) == command
+
     def set_rom(self, rom: JointRanges) -> None:
         for j, r in zip(JOINTS, rom.as_tuple(), strict=True):
             self.rom[j] = (r.min, r.max)

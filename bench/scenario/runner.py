@@ -241,6 +241,7 @@ class ScenarioRun:
             limits=Limits.from_device(dev),
             binding=rig.binding,
             trajectory=dev.trajectory,
+            clock=self.clock,
         )
         res = []
         for axis in ("left.handle_x", "left.handle_z", "left.handle_phi"):

@@ -205,6 +205,7 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     tol = limit(check, "tol_pct", "REQ-PROT-002")
     if not record.cycle_s:
         return not_judged(check, "cycle_times: the record has no DBC cycle times", "%")
+    jitter_s, how = bench_jitter(record)
     t0 = float(record.t_s[0]) if len(record.t_s) else 0.0
     worst: tuple[float, str, float, float, float] | None = None  # pct, msg, t, dt, cycle
     n_bad = n_total = 0
@@ -229,7 +230,9 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
         dev = (dt - cycle) / cycle * 100.0
         if record.send_type.get(name) == "CyclicAndOnChange":
             dev = np.maximum(dev, 0.0)
-        bad = np.abs(dev) > tol
+        # on the wall clock the bench's own timing blurs what it measures: allow its jitter
+        allow = tol + jitter_s / cycle * 100.0
+        bad = np.abs(dev) > allow
         n_total += int(dt.size)
         if bad.any():
             n_bad += int(bad.sum())
@@ -256,7 +259,43 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
         parts.append(f"{n_bad} of {n_total} intervals out of tolerance in: {top}")
     if missing:
         parts.append(f"never received (sent by the controller): {', '.join(missing)}")
+    if jitter_s > 0:
+        parts.append(how)
     return result(check, value, tol, "%", passed, "cycle_times: " + "; ".join(parts), t_s=t_at)
+
+
+#: on the wall clock: the quantile of the bench's own send jitter it allows for, and the
+#: polling step (the bench sees a frame up to one step after it arrived)
+JITTER_QUANTILE = 0.999
+POLL_STEP_S = 0.001
+
+
+def bench_jitter(record: RunRecord) -> tuple[float, str]:
+    """How much the bench's own timing blurs a measured interval (0 on the virtual clock).
+
+    On the wall clock the bench stamps a frame when it polls the bus, and it sends its own
+    cyclic frames late when the host is busy. Both are measured in the same run: the
+    JITTER_QUANTILE of the deviation of the bench's own cyclic frames from their cycle times,
+    twice (two stamps per interval), plus the polling step. A firmware's interval is out of
+    tolerance only beyond REQ-PROT-002's share of its cycle plus that allowance.
+    """
+    if record.clock != "realtime":
+        return 0.0, ""
+    devs = []
+    for name, times in record.frames_tx.items():
+        cycle = record.cycle_s.get(name)
+        if not cycle or len(times) < 10 or record.send_type.get(name) == "CyclicAndOnChange":
+            continue
+        devs.append(np.abs(np.diff(times) - cycle))
+    if not devs:
+        return 2 * POLL_STEP_S, f"wall clock: allowing {2 * POLL_STEP_S * 1e3:.1f} ms of polling"
+    q = float(np.quantile(np.concatenate(devs), JITTER_QUANTILE))
+    allow = 2 * q + POLL_STEP_S
+    return allow, (
+        f"wall clock: allowing {allow * 1e3:.2f} ms for the bench's own timing "
+        f"(its cyclic frames' {JITTER_QUANTILE:.1%} jitter {q * 1e3:.2f} ms, twice, "
+        f"+ the {POLL_STEP_S * 1e3:g} ms poll)"
+    )
 
 
 def command_replies(record: RunRecord, check: Check) -> CheckResult:

@@ -42,12 +42,17 @@ def _rest(t: FloatArray, x: FloatArray, band: float) -> BoolArray:
 
 
 def _bend_sessions(record: RunRecord) -> list[dict[str, Any]]:
-    return [
-        {**e.info, "t": e.t_s}
-        for e in record.events_of(HMI_COMMAND)
-        if int(e.info.get("command", -1)) == int(Command.START)
-        and int(e.info.get("mode", -1)) == int(Mode.LATERAL_BEND)
-    ]
+    """The lateral-bend STARTs the controller accepted, with their parameters and time."""
+    out = []
+    for e in record.events_of(HMI_COMMAND):
+        if int(e.info.get("command", -1)) != int(Command.START):
+            continue
+        if int(e.info.get("mode", -1)) != int(Mode.LATERAL_BEND):
+            continue
+        if any(r.command == int(Command.START) and r.accepted and e.t_s <= r.t_s <= e.t_s + 0.5
+               for r in record.replies):  # fmt: skip
+            out.append({**e.info, "t": e.t_s})
+    return out
 
 
 def _holds(record: RunRecord, target: float) -> list[tuple[float, float, float]]:

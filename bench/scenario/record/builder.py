@@ -121,9 +121,11 @@ class RecordBuilder:
         sides: Sequence[str] = SIDES,
         true_arm: ArmModel | None = None,
         trajectory: Any = None,
+        clock: str = "virtual",
     ) -> None:
         self.arm = arm
         self.trajectory = trajectory
+        self.clock = clock
         self.true_arm = true_arm
         self.scenario = scenario
         self.dt_s = float(dt_s)
@@ -490,6 +492,7 @@ class RecordBuilder:
             true_arm=self.true_arm,
             alignment=list(self.alignment),
             trajectory=self.trajectory,
+            clock=self.clock,
         )
 
 

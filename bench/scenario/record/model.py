@@ -323,6 +323,8 @@ class RunRecord:
     alignment: list[dict[str, Any]] = field(default_factory=list)
     #: the device's eq. 4 crawl (offsets, amplitudes, scale) the predictions use
     trajectory: CrawlSpec | None = None
+    #: the bench clock of the run: "virtual" (lockstep) or "realtime" (wall clock)
+    clock: str = "virtual"
 
     def __len__(self) -> int:
         return len(self.t_s)
