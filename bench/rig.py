@@ -73,6 +73,7 @@ class BenchRig:
         plant: Plant | None = None,
         node_config: NodeConfig | None = None,
         gui: bool = False,
+        patient_model: str | None = None,
     ) -> None:
         if clock not in CLOCKS:
             raise BenchError(f"unknown clock '{clock}' (clocks: {', '.join(CLOCKS)})")
@@ -90,7 +91,9 @@ class BenchRig:
         self._closed = False
         self._opened: list[Any] = []
         try:
-            self.plant = plant or make_plant("pybullet", self.device, seed=seed, gui=gui)
+            self.plant = plant or make_plant(
+                "pybullet", self.device, seed=seed, gui=gui, patient_model=patient_model
+            )
             self._opened.append(self.plant)
             self.injector = FaultInjector(self.binding.codec)
             self.recorder = Recorder(log_path) if log_path is not None else None

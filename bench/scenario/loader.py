@@ -251,6 +251,8 @@ class _Builder:
             requires=self._requires(built),
             conformance_off=skip,
             binding_path=self.binding_path,
+            entered=self._entered(device),
+            patient_model=d.get("patient_model"),
         )
 
     # -- device, patient, protocol ----------------------------------------------------------
@@ -270,6 +272,34 @@ class _Builder:
             key = "patient" if patient and exc.path == patient else "device"
             raise self.err(f"cannot load the {key}: {exc}", key) from None
         return device_path, patient, device
+
+    def _entered(self, device: Device) -> tuple[float, float, float, float] | None:
+        """The arm chain the therapist enters: errors (``_mm``) or values (``_m``) per link."""
+        body = self.data.get("entered")
+        if not body:
+            return None
+        arm = device.arm
+        out = {"abdomen_to_shoulder": arm.l1, "upper_arm": arm.l2, "forearm": arm.l3,
+               "wrist_to_grip": arm.l4}  # fmt: skip
+        for key, value in body.items():
+            link, _, unit = key.rpartition("_")
+            if unit == "mm":
+                out[link] += float(value) * 1e-3
+            else:
+                out[link] = float(value)
+        binding = self.binding
+        for link, v in out.items():
+            role = f"hmi.patient.{link}"
+            if binding is not None and binding.has(role):
+                msg, sig = binding.where(role)
+                spec = binding.codec.spec(msg).signals[sig]
+                if not spec.minimum <= v <= spec.maximum:
+                    key = next(k for k in body if k.startswith(link))
+                    raise self.err(f"the entered {link} {v:.4f} m is outside what {msg}.{sig} "
+                                   f"can carry [{spec.minimum:g}, {spec.maximum:g}] m",
+                                   "entered", key)  # fmt: skip
+        return (out["abdomen_to_shoulder"], out["upper_arm"], out["forearm"],
+                out["wrist_to_grip"])  # fmt: skip
 
     def _binding(self) -> tuple[Path | None, Any]:
         from bench.canbus.binding import load_binding

@@ -99,6 +99,19 @@ class Scenario:
     conformance_off: tuple[str, ...] = ()
     #: the protocol binding (None: the shipped one for assets/trainer.dbc)
     binding_path: Path | None = None
+    #: the arm chain the therapist enters (l1..l4, m) when it differs from the true patient's
+    entered: tuple[float, float, float, float] | None = None
+    #: the plant's patient model ("rigid" or "realistic"; None: the patient file's)
+    patient_model: str | None = None
+
+    @property
+    def entered_arm(self) -> Any:
+        """The arm the firmware is told (``entered``, else the true patient's)."""
+        if self.entered is None:
+            return self.device.arm
+        from bench.device.model import ArmModel
+
+        return ArmModel(*self.entered, self.device.arm.ranges)
 
     @property
     def full_id(self) -> str:

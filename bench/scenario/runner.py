@@ -145,8 +145,11 @@ class ScenarioRun:
                 log_path=log_path,
                 gui=self.gui,
                 binding=self._binding(),
+                patient_model=self.s.patient_model,
             )
             self._rig = rig
+            if self.s.entered is not None:
+                rig.console.set_patient(*self.s.entered)
             missing = [f for f in self.s.requires if f not in rig.firmware.features]
             if missing:
                 return self._not_applicable(missing, wall0, rig)
@@ -235,7 +238,8 @@ class ScenarioRun:
     def _instrument(self, rig: BenchRig) -> None:
         dev = self.s.device
         b = RecordBuilder(
-            dev.arm,
+            self.s.entered_arm,
+            true_arm=dev.arm if self.s.entered is not None else None,
             scenario=self.s.full_id,
             dt_s=SAMPLE_S,
             limits=Limits.from_device(dev),

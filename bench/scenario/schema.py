@@ -149,6 +149,24 @@ def build() -> dict[str, Any]:
             "exclusiveMinimum": 0,
             "description": "bench-time limit of the run (default 120)",
         },
+        "entered": {
+            "type": "object",
+            "additionalProperties": False,
+            "minProperties": 1,
+            "description": "the arm chain the therapist enters over Hmi_PatientSetup, when it "
+            "differs from the true patient's: an error (_mm) or a value (_m) per link",
+            "properties": {
+                f"{link}_{unit}": {"type": "number"}
+                for link in ("abdomen_to_shoulder", "upper_arm", "forearm", "wrist_to_grip")
+                for unit in ("mm", "m")
+            },
+        },
+        "patient_model": {
+            "enum": ["rigid", "realistic"],
+            "description": "the plant's patient: rigid (the chain the firmware is told, glued "
+            "to the grip) or realistic (shoulder girdle, grip compliance, passive joint limits); "
+            "default: the patient file's",
+        },
         "requires": {
             "type": "array",
             "items": {"enum": list(FEATURES)},

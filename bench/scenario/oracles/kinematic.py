@@ -91,16 +91,24 @@ def ik_consistency(record: RunRecord, check: Check) -> list[CheckResult]:
 
 
 def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
-    """Max |q_meas - q_pred| (deg) where the session's motion is predicted, per side."""
+    """Max |q_machine - q_pred| (deg) where the session's motion is predicted, per side.
+
+    ``q_machine`` is the closed-form IK of the measured handle pose with the arm chain the
+    firmware was told (the entered patient): what the machine did, in the firmware's own joint
+    coordinates. It equals the patient's measured joints when the patient is that chain; a
+    patient who differs from it is judged by ``ik_consistency``, ``range_of_motion`` and the
+    patient checks, not here."""
 
     def errors(side: str) -> tuple[FloatArray, str]:
         s = record.sides[side]
         err = np.full(s.q_meas_rad.shape, np.nan)
-        m = s.predicted
-        err[m] = np.abs(wrap(s.q_meas_rad[m] - s.q_pred_rad[m]))
+        m = s.predicted & np.isfinite(s.handle_pose).all(axis=1)
+        if m.any():
+            q_machine = ik(record.arm, s.handle_pose[m]).q
+            err[m] = np.abs(wrap(q_machine - s.q_pred_rad[m]))
         return err, "" if m.any() else "no crawl session was predicted"
 
-    return _per_side(record, check, "tracking", "REQ-MOT-001", errors, ("q_meas", "q_pred"))
+    return _per_side(record, check, "tracking", "REQ-MOT-001", errors, ("q_machine", "q_pred"))
 
 
 def fk_check(record: RunRecord, check: Check) -> list[CheckResult]:
