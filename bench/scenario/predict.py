@@ -43,6 +43,51 @@ SAFETY_REPORT_SLACK_S = 0.03
 LATE_SEARCH_S = 5.0
 #: samples of the crawl fitted for the start (the first FIT_SPAN_S of it)
 FIT_SPAN_S = 20.0
+#: the arms are at a session's start pose when every joint is this close to it (rad)
+START_POSE_TOL_RAD = math.radians(0.5)
+#: the crawl may begin this long before the arms are within START_POSE_TOL_RAD (its ramp is
+#: slow at first)
+AT_START_SLACK_S = 0.3
+#: a crawl shorter than this before the session ended is not fitted (too little to align)
+MIN_CRAWL_S = 0.3
+
+
+_MACHINE: dict[str, Any] = {"record": None, "q": {}}
+
+
+def machine_joints(record: RunRecord, side: str) -> Any:
+    """(N, 3) the machine's motion in the firmware's joints: the closed-form IK of the measured
+    handle pose with the arm chain the firmware was told (NaN where there is no pose). It is
+    the patient's measured joints when the patient is that chain. Kept for one record."""
+    if _MACHINE["record"] is not record:
+        _MACHINE["record"], _MACHINE["q"] = record, {}
+    cache: dict[str, Any] = _MACHINE["q"]
+    got = cache.get(side)
+    if got is None or len(got) != len(record.t_s):
+        from bench.kinematics import ik
+
+        pose = record.sides[side].handle_pose
+        q = np.full((len(pose), 3), np.nan)
+        ok = np.isfinite(pose).all(axis=1)
+        if ok.any():
+            q[ok] = ik(record.arm, pose[ok]).q
+        cache[side] = got = q
+    return got
+
+
+def at_start_pose(record: RunRecord, plan: CrawlPlan, t_from: float, t_to: float) -> float | None:
+    """The first time in [t_from, t_to] when both arms are at the session's start pose."""
+    t = record.t_s
+    m = (t >= t_from) & (t <= t_to)
+    if not m.any():
+        return None
+    near = np.ones(int(m.sum()), dtype=bool)
+    for k, side in enumerate(("left", "right")):
+        q0, _, _ = plan.joints(np.array([0.0]), k)
+        d = np.abs(machine_joints(record, side)[m] - q0[0])
+        near &= np.nan_to_num(d, nan=np.inf).max(axis=1) < START_POSE_TOL_RAD
+    hit = np.flatnonzero(near)
+    return float(t[m][hit[0]]) if hit.size else None
 
 
 @dataclass
@@ -156,15 +201,18 @@ def approach_s(record: RunRecord, plan: CrawlPlan, t_s: float) -> float:
     longest = 0.0
     for k, side in enumerate(("left", "right")):
         s = record.sides.get(side)
-        if s is None or not np.isfinite(s.q_meas_rad[i]).all():
+        if s is None or not np.isfinite(machine_joints(record, side)[i]).all():
             continue
         q0, _, _ = plan.joints(np.array([0.0]), k)
-        dq = np.abs(q0[0] - s.q_meas_rad[i])
+        dq = np.abs(q0[0] - machine_joints(record, side)[i])
         longest = max(longest, *(quintic_move_time(float(d), jv, ja) for d in dq))
         p0 = fk(record.arm, q0[0])
-        d_lin = float(np.hypot(*(p0[:2] - s.handle_pose[i, :2])))
-        d_rot = abs(float(p0[2] - s.handle_pose[i, 2]))
-        longest = max(longest, quintic_move_time(d_lin, lv, la), quintic_move_time(d_rot, jv, ja))
+        pose = record.sides[side].handle_pose[i]
+        # per axis, as the requirement states: handle x and z, grip rotation, and each joint
+        d_x, d_z = abs(float(p0[0] - pose[0])), abs(float(p0[1] - pose[1]))
+        d_rot = abs(float(p0[2] - pose[2]))
+        longest = max(longest, quintic_move_time(d_x, lv, la), quintic_move_time(d_z, lv, la),
+                      quintic_move_time(d_rot, jv, ja))  # fmt: skip
     return longest
 
 
@@ -176,7 +224,7 @@ def _cost(record: RunRecord, plan: CrawlPlan, t0: float, end: float, stride: int
     err = 0.0
     for k, side in enumerate(("left", "right")):
         q, _, _ = plan.joints(t[m] - t0, k)
-        d = q - record.sides[side].q_meas_rad[::stride][m]
+        d = q - machine_joints(record, side)[::stride][m]
         err += float(np.nanmean(d * d))
     return err
 
@@ -204,9 +252,29 @@ def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
             continue
         t_acc = s.t_accepted
         appr = approach_s(record, plan, t_acc)
-        lo, hi = t_acc - 0.005, t_acc + appr + start_limit
         stop_at = [x for x in (s.t_stop_command, s.t_left_running) if x is not None]
-        fit_end = min(stop_at) if stop_at else math.inf
+        last = float(record.t_s[-1]) if len(record.t_s) else t_acc
+        fit_end = min(stop_at) if stop_at else last
+        entry: dict[str, Any] = {
+            "session": n + 1, "mode": s.mode.name.lower(), "speed": s.speed,
+            "repetitions": s.repetitions, "t_command_s": s.t_command, "t_accepted_s": t_acc,
+            "approach_s": appr, "at_start_s": None, "window_s": None, "start_s": None,
+            "start_used_s": None, "late_s": 0.0, "end_s": fit_end,
+        }  # fmt: skip
+        t_at = at_start_pose(record, plan, t_acc, fit_end)
+        if t_at is None or t_at > fit_end - MIN_CRAWL_S:
+            why = (
+                "the arms never reached its start pose"
+                if t_at is None
+                else (f"it ended {fit_end - t_at:.3f} s after the arms reached its start pose")
+            )
+            entry["end"] = f"ended at t={fit_end:.4f} s before its crawl began ({why})"
+            record.alignment.append(entry)
+            continue
+        entry["at_start_s"] = t_at
+        lo = max(t_acc - 0.005, t_at - AT_START_SLACK_S)
+        hi = max(lo, t_acc + appr) + start_limit
+        entry["window_s"] = [lo, hi]
 
         def coarse(t0: float, p: CrawlPlan = plan, end: float = fit_end) -> float:
             return _cost(record, p, t0, end, 10)
@@ -214,25 +282,9 @@ def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
         def fine(t0: float, p: CrawlPlan = plan, end: float = fit_end) -> float:
             return _cost(record, p, t0, end, 1)
 
-        if fit_end < lo + 0.2:  # the session ended in its approach move: no crawl to predict
-            record.alignment.append({
-                "session": n + 1, "mode": s.mode.name.lower(), "speed": s.speed,
-                "repetitions": s.repetitions, "t_command_s": s.t_command, "t_accepted_s": t_acc,
-                "approach_s": appr, "window_s": [lo, hi], "start_s": None, "start_used_s": None,
-                "late_s": 0.0, "end": f"ended at t={fit_end:.4f} s, before its crawl began",
-            })  # fmt: skip
-            continue
-        free = _argmin(coarse, lo, hi + LATE_SEARCH_S, 0.01)
+        free = _argmin(coarse, lo, max(lo, min(hi + LATE_SEARCH_S, fit_end - MIN_CRAWL_S)), 0.01)
         free = _argmin(fine, free - 0.012, free + 0.012, 0.0005)
         used = min(max(free, lo), hi)
-        if used > fit_end:  # still approaching when it ended: nothing of the crawl to predict
-            record.alignment.append({
-                "session": n + 1, "mode": s.mode.name.lower(), "speed": s.speed,
-                "repetitions": s.repetitions, "t_command_s": s.t_command, "t_accepted_s": t_acc,
-                "approach_s": appr, "window_s": [lo, hi], "start_s": None, "start_used_s": None,
-                "late_s": 0.0, "end": f"ended at t={fit_end:.4f} s, before its crawl began",
-            })  # fmt: skip
-            continue
         end: float | None = None
         how = "to its natural end"
         if s.t_stop_command is not None and s.t_stop_command >= used:
@@ -257,22 +309,8 @@ def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
             if first is not None:
                 end = min(end, first)
             how = f"ended at t={end:.4f} s ({_state_name(s.left_for)})"
-        record.alignment.append(
-            {
-                "session": n + 1,
-                "mode": s.mode.name.lower(),
-                "speed": s.speed,
-                "repetitions": s.repetitions,
-                "t_command_s": s.t_command,
-                "t_accepted_s": t_acc,
-                "approach_s": appr,
-                "window_s": [lo, hi],
-                "start_s": free,
-                "start_used_s": used,
-                "late_s": max(0.0, free - hi),
-                "end": how,
-            }
-        )
+        entry.update(start_s=free, start_used_s=used, late_s=max(0.0, free - hi), end=how)
+        record.alignment.append(entry)
         out.append((plan, used, end))
     return out
 
@@ -298,7 +336,7 @@ def _fit_stop(
         err = 0.0
         for k, side in enumerate(("left", "right")):
             q, _, _ = p.joints(t[m] - t0, k)
-            d = q - record.sides[side].q_meas_rad[m]
+            d = q - machine_joints(record, side)[m]
             err += float(np.nanmean(d * d))
         return err
 

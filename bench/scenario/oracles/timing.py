@@ -275,8 +275,9 @@ def cycle_count(record: RunRecord, check: Check) -> list[CheckResult]:
 
 
 def crawl_start(record: RunRecord, check: Check) -> list[CheckResult]:
-    """How long after the accepted START (plus the approach move REQ-MOT-004 allows) the crawl
-    began, per crawl session, from the prediction's free fit."""
+    """Per crawl session (REQ-MOT-004): the arms reach the session's start pose within the
+    approach the limits allow, and the crawl begins within the limit of their arrival (from the
+    prediction's free fit, :mod:`bench.scenario.predict`)."""
     lim = limit(check, "max_s", "REQ-MOT-004") * 1e3
     sessions = _crawl_sessions(record)
     if not sessions:
@@ -285,16 +286,34 @@ def crawl_start(record: RunRecord, check: Check) -> list[CheckResult]:
     for a in sessions:
         name = check.name if len(sessions) == 1 else f"{check.name}.session{a['session']}"
         t_acc, appr = float(a["t_accepted_s"]), float(a["approach_s"])
-        if a.get("start_s") is None:
-            out.append(not_judged(check, f"crawl_start session {a['session']}: {a['end']}", "ms",
-                                  name=name))  # fmt: skip
+        allowed_s = appr + lim / 1e3
+        label = f"crawl_start session {a['session']}"
+        if a.get("at_start_s") is None:
+            end = float(a.get("end_s", record.t_s[-1]))
+            if end - t_acc > allowed_s:
+                out.append(result(check, None, lim, "ms", False,
+                                  f"{label}: the arms never reached the session's start pose in "
+                                  f"the {end - t_acc:.2f} s it ran; the approach limits allow "
+                                  f"{allowed_s:.2f} s", t_s=t_acc, name=name))  # fmt: skip
+            else:
+                out.append(not_judged(check, f"{label}: {a['end']}", "ms", name=name))
             continue
-        delay_ms = (float(a["start_s"]) - t_acc - appr) * 1e3
+        took = float(a["at_start_s"]) - t_acc
+        if took > allowed_s:
+            out.append(result(check, None, lim, "ms", False,
+                              f"{label}: the approach to the start pose took {took:.3f} s, more "
+                              f"than the {allowed_s:.3f} s its limits allow", t_s=t_acc,
+                              name=name))  # fmt: skip
+            continue
+        if a.get("start_s") is None:
+            out.append(not_judged(check, f"{label}: {a['end']}", "ms", name=name))
+            continue
+        delay_ms = (float(a["start_s"]) - max(t_acc + appr, float(a["at_start_s"]))) * 1e3
         passed = delay_ms <= lim
         msg = (
-            f"crawl_start session {a['session']}: the crawl began {delay_ms:.1f} ms after the "
-            f"accepted START at t={t_acc:.3f} s and an approach of at most {appr:.3f} s "
-            f"{'<=' if passed else '>'} limit {lim:g} ms"
+            f"{label}: the crawl began {float(a['start_s']) - t_acc:.3f} s after the accepted "
+            f"START at t={t_acc:.3f} s, {max(delay_ms, 0.0):.1f} ms after the {appr:.3f} s "
+            f"approach its limits allow {'<=' if passed else '>'} limit {lim:g} ms"
         )
         out.append(result(check, max(delay_ms, 0.0), lim, "ms", passed, msg, t_s=t_acc, name=name))
     return out
