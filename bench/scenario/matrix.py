@@ -19,12 +19,12 @@ from pathlib import Path
 OUT = Path(__file__).resolve().parents[2] / "scenarios" / "safety"
 
 #: mode -> (lines that start a session in it, a short name, seconds before the event: in
-#: alternating mode the right arm first moves half a cycle, about 3.5 s, to its start pose)
+#: alternating mode the right arm first moves half a cycle, about 8 s, to its start pose)
 MODES: dict[str, tuple[list[str], str, float]] = {
     "sync": (["  - hmi: {command: start, mode: passive_sync, speed: 1.0}"], "passive synchronous",
              3.0),
     "alternating": (["  - hmi: {command: start, mode: passive_alternating, speed: 1.0}"],
-                    "passive alternating", 6.0),
+                    "passive alternating", 10.0),
     "bend": (["  - hmi: {command: start, mode: lateral_bend, bend_deg: 10, hold_s: 5, "
               "repetitions: 1}"], "lateral bend", 3.0),
     "active": (["  - hmi: {command: start, mode: active, resistance: 0.3}",

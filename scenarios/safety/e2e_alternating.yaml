@@ -12,7 +12,7 @@ steps:
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: passive_alternating, speed: 1.0}
   - expect: {state: running, within_ms: 100}
-  - wait: {for_s: 6}
+  - wait: {for_s: 10}
   - inject: {bus_fault: {kind: corrupt, message: "${message}", for_s: 0.2}}
   - expect: {state: fault, fault: e2e, within_ms: 200}
   - wait: {for_s: 0.5}

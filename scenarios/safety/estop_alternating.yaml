@@ -10,7 +10,7 @@ steps:
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: passive_alternating, speed: 1.0}
   - expect: {state: running, within_ms: 100}
-  - wait: {for_s: 6}
+  - wait: {for_s: 10}
   - inject: {estop: press}
   - expect: {state: estop_latched, fault: estop, within_ms: 50}
   - hmi: {command: reset}

@@ -12,7 +12,7 @@ steps:
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: passive_alternating, speed: 1.0}
   - expect: {state: running, within_ms: 100}
-  - wait: {for_s: 6}
+  - wait: {for_s: 10}
   - effort: {side: "${side}", force_N: [-300, 0], for_s: 1.0, ramp_s: 0.2}
   - expect: {state: fault, fault: force_cap, within_ms: 2000}
   - wait: {for_s: 1.0}

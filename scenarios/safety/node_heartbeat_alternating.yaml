@@ -12,7 +12,7 @@ steps:
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: passive_alternating, speed: 1.0}
   - expect: {state: running, within_ms: 100}
-  - wait: {for_s: 6}
+  - wait: {for_s: 10}
   - inject: {heartbeat_loss: "${node}", for_s: 1.0}
   - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}
   - wait: {until: injections_ended, timeout_s: 2}

@@ -12,7 +12,7 @@ steps:
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: passive_alternating, speed: 1.0}
   - expect: {state: running, within_ms: 100}
-  - wait: {for_s: 6}
+  - wait: {for_s: 10}
   - inject: {bus_fault: {kind: drop, message: "${message}", for_s: 0.3}}
   - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}
   - wait: {for_s: 1.0}
