@@ -19,7 +19,9 @@ def _run(name: str, firmware: str) -> ScenarioResult:
     return run_scenario(scenario, firmware=firmware)
 
 
-@pytest.mark.parametrize("name", ["short_alternating", "short_sync", "short_estop"])
+@pytest.mark.parametrize(
+    "name", ["short_alternating", "short_sync", "short_estop", "short_force_cap"]
+)
 def test_the_reference_firmware_passes(name: str) -> None:
     result = _run(name, "reference")
     failed = "; ".join(c.describe() for c in result.failed_checks)

@@ -12,7 +12,8 @@ speeds, setpoints), :mod:`.tail` (lateral bend), :mod:`.safety` (reactions, disa
 :mod:`.bus` (conformance of the firmware's frames, E2E, cycle times, bus load, replies),
 :mod:`.state` (final state, the state machine, sessions), :mod:`.active` (the admittance
 model), :mod:`.setup` (setup tolerances). A check kind is one function in its family plus its
-:class:`CheckKind` entry; ``bench/schemas/scenario.schema.json`` is generated from the entries.
+:class:`CheckKind` entry (a new family is a new module here, found by name);
+``bench/schemas/scenario.schema.json`` is generated from the entries.
 
 Conformance checks (``implicit``) judge every run unless the scenario opts out by name
 (``skip_conformance: [NAME]``).
@@ -66,9 +67,17 @@ class CheckKind:
         return self.base_name(params) if self.base_name else self.name
 
 
-#: the family modules, in the order the schema and the reports list their kinds
-MODULES = ("kinematic", "timing", "limits", "tail", "safety", "bus", "state", "active", "setup")
 CHECK_KINDS: dict[str, CheckKind] = {}
+#: modules of this package that hold no check kinds
+HELPERS = ("common",)
+
+
+def modules() -> list[str]:
+    """Every family module of this package (each registers its kinds when imported)."""
+    import pkgutil
+
+    return sorted(m.name for m in pkgutil.iter_modules(__path__)
+                  if not m.name.startswith("_") and m.name not in HELPERS)  # fmt: skip
 
 
 def register(*kinds: CheckKind) -> None:
@@ -81,7 +90,7 @@ def register(*kinds: CheckKind) -> None:
 
 
 def load_all() -> dict[str, CheckKind]:
-    for m in MODULES:
+    for m in modules():
         importlib.import_module(f"{__name__}.{m}")
     return CHECK_KINDS
 

@@ -36,6 +36,7 @@ from bench.report.results import CheckResult
 from bench.requirements import limit_si
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
+from bench.scenario.oracles.bus import bench_jitter
 from bench.scenario.oracles.common import not_judged, result, state_name
 from bench.scenario.record import (
     BUS_FAULT_START,
@@ -152,6 +153,8 @@ def _timed(
 ) -> CheckResult:
     """A timing result: ``t1 - t0`` against the requirement's limit (None: it never happened)."""
     lim = _ms(limit_si(rid))
+    jitter_s, _ = bench_jitter(record)  # on the wall clock, the bench's own timing blurs it
+    lim += _ms(jitter_s)
     end = float(record.t_s[-1]) if len(record.t_s) else t0
     if t1 is None:
         return result(

@@ -4,7 +4,7 @@ A step kind is one file: its typed step (a frozen dataclass), its JSON-Schema fr
 loader builds it from YAML (``parse``) and what the runner does with it (``run``). The loader and
 the runner look kinds up in :data:`STEP_KINDS`; ``bench/schemas/scenario.schema.json`` is
 generated from the fragments (``python -m bench.scenario.schema``). Adding a step kind is a new
-module here, one line in :data:`MODULES`, and its test.
+module here (found by name) and its test; then regenerate the schema.
 """
 
 from __future__ import annotations
@@ -49,9 +49,14 @@ class StepKind:
     blocks_s: Callable[[Any], float] = field(default=lambda step: 0.0)
 
 
-#: the step modules, in the order the schema lists them
-MODULES = ("setup", "hmi", "wait", "effort", "inject", "expect")
 STEP_KINDS: dict[str, StepKind] = {}
+
+
+def modules() -> list[str]:
+    """Every step module of this package (each registers its kind when imported)."""
+    import pkgutil
+
+    return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 
 #: the schema of a step's ``verifies`` (the requirement ids its own check verifies)
@@ -87,7 +92,7 @@ def register(kind: StepKind) -> StepKind:
 
 def load_all() -> dict[str, StepKind]:
     """Every step kind (importing the modules registers them)."""
-    for m in MODULES:
+    for m in modules():
         importlib.import_module(f"{__name__}.{m}")
     return STEP_KINDS
 
