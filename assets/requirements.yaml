@@ -312,7 +312,8 @@ requirements:
     statement: >-
       START is refused (reason bad_parameter) for a mode that is none, a bend angle of zero or
       outside the tail's range, and a range of motion outside the machine's; START before SETUP
-      is refused with not_set_up.
+      is refused with not_set_up; SETUP or START while a session runs is refused with
+      not_in_this_state and the session goes on.
     quantity: refusals with the expected reason
     kind: min
     limit: 1
@@ -493,6 +494,19 @@ requirements:
     limit: 110
     unit: ms
     source: "[dbc] Controller_Heartbeat, ProtocolVersion"
+  - id: REQ-PROT-008
+    title: The crawl's phase and cycles are reported
+    statement: >-
+      While a crawl runs, Controller_State.Phase is the fraction of the 24 s fundamental cycle
+      the crawl's time has reached and CycleCount the cycles completed, within the limit.
+    quantity: worst |reported - predicted| phase while running
+    kind: max
+    limit: 0.01
+    unit: cycles
+    source: "[dbc] Controller_State.Phase, CycleCount"
+    margin: >-
+      one Controller_State cycle (20 ms) of crawl time is 0.0008 of a cycle; Phase has a
+      resolution of 1/4096
   - id: REQ-PROT-006
     title: Controller states and modes are the DBC's
     statement: >-

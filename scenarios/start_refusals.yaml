@@ -1,8 +1,9 @@
 # yaml-language-server: $schema=../bench/schemas/scenario.schema.json
 #
-# Session parameters are checked (REQ-MOT-007). Proves that the controller refuses START before
-# SETUP (not_set_up), START without a training mode and a lateral bend of 0 deg (bad_parameter),
-# answering each with the refusal reason, and that a valid START afterwards runs.
+# Commands and session parameters are checked (REQ-MOT-007). Proves that the controller refuses
+# START before SETUP (not_set_up) and a lateral bend of 0 deg (bad_parameter), SETUP and another
+# START while a session runs (not_in_this_state, the session going on), answering each with its
+# reason, and that a valid START runs.
 name: start_refusals
 description: >-
   START is refused before SETUP, without a mode and with a bend of 0 deg, each with its reason;
@@ -19,7 +20,13 @@ steps:
   - expect: {state: ready}
   - hmi: {command: start, mode: passive_sync, speed: 1.0, repetitions: 1}
   - expect: {state: running, within_ms: 100}
-  - wait: {for_s: 3}
+  - wait: {for_s: 2}
+  - hmi: {command: setup}
+  - expect: {reject: not_in_this_state, within_ms: 100, verifies: [REQ-MOT-007]}
+  - hmi: {command: start, mode: passive_alternating, speed: 1.0}
+  - expect: {reject: not_in_this_state, within_ms: 100, verifies: [REQ-MOT-007]}
+  - expect: {state: running, mode: passive_sync}
+  - wait: {for_s: 1}
   - hmi: {command: stop}
   - wait: {until: ready, timeout_s: 5}
 checks:

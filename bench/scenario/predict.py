@@ -28,13 +28,11 @@ from bench.device.model import JointRanges, Range
 from bench.kinematics.session import CrawlPlan, quintic_move_time
 from bench.protocol import Command, Mode, State
 from bench.requirements import limit_si, nominal_si, requirement
-from bench.scenario.record import HMI_COMMAND, RunRecord
+from bench.scenario.record import RunRecord
 
 log = logging.getLogger(__name__)
 
 CRAWL_MODES = (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING)
-#: how long after a command its reply may come and still be its answer
-REPLY_WINDOW_S = 0.5
 #: the STOP's ramp begins within this of the STOP command (the console's frame + one cycle)
 STOP_SLACK_S = 0.015
 #: a safety stop's ramp begins at most this long before the controller reports stopping
@@ -118,56 +116,46 @@ def _rom(info: Any) -> JointRanges | None:
 
 
 def sessions_of(record: RunRecord) -> list[Session]:
-    """Every START the console sent, in order, with its reply and how it ended."""
-    cmds = [e for e in record.events_of(HMI_COMMAND)]
+    """Every START the controller accepted, in order, with how it ended: the next accepted
+    STOP, or the first Controller_State after it that is not running (a refused command ends
+    nothing)."""
+    accepted = record.accepted_commands()
     out: list[Session] = []
     tl = record.timeline
-    for k, ev in enumerate(cmds):
+    for k, ev in enumerate(accepted):
         if int(ev.info.get("command", -1)) != int(Command.START):
             continue
         info = ev.info
+        raw = int(info.get("mode", 0))
+        reply = record.answer(ev)
+        assert reply is not None
         s = Session(
-            mode=Mode(int(info.get("mode", 0)))
-            if int(info.get("mode", 0)) in Mode._value2member_map_
-            else Mode.NONE,
+            mode=Mode(raw) if raw in Mode._value2member_map_ else Mode.NONE,
             speed=float(info.get("speed", 1.0)),
             repetitions=int(info.get("repetitions", 0)),
             rom=_rom(info),
             resistance=float(info.get("resistance", 0.0)),
             t_command=ev.t_s,
+            t_accepted=reply.t_s,
         )
-        later = [e.t_s for e in cmds[k + 1 :]]
-        horizon = min(later) if later else math.inf
-        for r in record.replies:
-            if (
-                ev.t_s <= r.t_s <= ev.t_s + REPLY_WINDOW_S
-                and r.t_s < horizon + REPLY_WINDOW_S
-                and r.command == int(Command.START)
-            ):
-                if r.accepted:
-                    s.t_accepted = r.t_s
-                break
-        if s.t_accepted is None:
-            continue
-        for e in cmds[k + 1 :]:
-            if int(e.info.get("command", -1)) == int(Command.STOP):
+        for e in accepted[k + 1 :]:
+            cmd = int(e.info.get("command", -1))
+            if cmd == int(Command.STOP):
                 s.t_stop_command = e.t_s
                 break
-            if int(e.info.get("command", -1)) == int(Command.START):
+            if cmd == int(Command.START):
                 break
-        after = np.flatnonzero((tl.t_s > s.t_accepted) & (tl.state != int(State.RUNNING)))
-        running = np.flatnonzero((tl.t_s >= s.t_accepted) & (tl.state == int(State.RUNNING)))
+        t_acc = reply.t_s
+        after = np.flatnonzero((tl.t_s > t_acc) & (tl.state != int(State.RUNNING)))
+        running = np.flatnonzero((tl.t_s >= t_acc) & (tl.state == int(State.RUNNING)))
         if running.size:
             after = after[after > running[0]]
             if after.size:
                 s.t_left_running = float(tl.t_s[after[0]])
                 s.left_for = int(tl.state[after[0]])
         ended = s.t_left_running
-        if (
-            s.t_stop_command is not None
-            and ended is not None
-            and s.t_stop_command > ended + STOP_SLACK_S
-        ):
+        stop = s.t_stop_command
+        if stop is not None and ended is not None and stop > ended + STOP_SLACK_S:
             s.t_stop_command = None  # the session had ended already
         out.append(s)
     return out
@@ -293,6 +281,7 @@ def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
             delta = _fit_stop(record, lambda s=s: plan_of(record, s), used, window, None)
             plan.request_stop(delta - used)
             how = f"stopped at t={delta:.4f} s (STOP sent at {t_stop:.4f} s)"
+            entry["stop_s"] = delta
         elif s.t_left_running is not None and s.left_for == int(State.STOPPING):
             t_rep = s.t_left_running
             ramp = nominal_si("REQ-SAFE-010")
@@ -302,6 +291,7 @@ def predict(record: RunRecord) -> list[tuple[CrawlPlan, float, float | None]]:
                 delta = _fit_stop(record, lambda s=s: plan_of(record, s), used, window, ramp)
                 plan.request_stop(delta - used, ramp)
                 how = f"safety stop at t={delta:.4f} s (reported at {t_rep:.4f} s)"
+                entry["stop_s"] = delta
                 end = _first_state_after(record, t_rep, (State.FAULT, State.ESTOP_LATCHED))
         elif s.t_left_running is not None:  # straight to fault or e-stop: no ramp to predict
             end = s.t_left_running

@@ -204,6 +204,7 @@ def test_setup_axes_and_the_start_pose_at_ready(base: RunRecord) -> None:
     rec.events.append(Event(0.0, SETUP_TARGETS, "t", {"bed_lift": 0.55, "support_height": 0.25,
                                                       "support_fore_aft": 0.90}))  # fmt: skip
     rec.events.append(_command(0.1, Command.SETUP))
+    rec.replies.append(Reply(0.104, int(Command.SETUP), True, 0, 1))
     tl = rec.timeline
     tl.state[(tl.t_s > 0.1) & (tl.t_s < 0.5)] = int(State.SETUP)
     good = O.judge_check(rec, check("setup"))
@@ -285,3 +286,61 @@ def test_cycle_times_on_the_wall_clock_allow_the_benchs_own_jitter(base: RunReco
     rec.frames_tx["LeftHandleX_Status"] = np.cumsum(0.005 + rng.normal(0, 0.0003, 2000))
     allow, how = bench_jitter(rec)
     assert 0.001 < allow < 0.005 and "wall clock: allowing" in how
+
+
+def test_reported_phase_and_cycles_against_the_crawl(base: RunRecord) -> None:
+    rec = _copy(base)
+    _alignment(rec)
+    tl = rec.timeline
+    # the synthetic timeline's phase is 0: put the crawl's phase in, then break it
+    from bench.kinematics.session import CrawlPlan
+
+    assert rec.trajectory is None
+    from bench.device import load_device
+
+    rec.trajectory = load_device().trajectory
+    plan = CrawlPlan(rec.arm, rec.trajectory, speed_scale=1.0, repetitions=1)
+    tau, _, _ = plan.wave_time(tl.t_s - 1.005)
+    tl.phase[:] = np.mod(tau / plan.period_s, 1.0)
+    assert one(rec, "reported_phase").passed, one(rec, "reported_phase").message
+    tl.phase[:] = np.mod(tl.phase + 0.05, 1.0)  # a phase 5 % of a cycle ahead
+    fails(one(rec, "reported_phase"), "off by 0.0500 cycles, limit 0.01")
+
+
+def test_state_machine_refuses_running_in_another_mode(base: RunRecord) -> None:
+    rec = _copy(base)
+    rec.events.append(_command(0.99, Command.START, mode=int(Mode.PASSIVE_ALTERNATING)))
+    rec.replies.append(Reply(0.995, int(Command.START), True, 0, 1))
+    fails(
+        one(rec, "state_machine"),
+        "running in mode passive_sync, the START asked for passive_alternating",
+    )
+
+
+def test_conformance_refuses_another_protocol_version(base: RunRecord) -> None:
+    rec = _copy(base)
+    rec.protocol_dbc = (1, 0, 0)
+    rec.protocol_seen = [[0.1, 1.0, 0.0, -1.0], [1.0, 1.0, 0.0, 0.0]]
+    assert one(rec, "conformance").passed
+    rec.protocol_seen.append([2.0, 1.0, 1.0, 0.0])
+    fails(
+        one(rec, "conformance"), "announced protocol version 1.1.0 at t=2.000 s, the DBC's is 1.0.0"
+    )
+
+
+def test_bend_must_end_back_at_zero() -> None:
+    rec = bend_record()
+    rec.events.append(_command(0.0, Command.START, mode=int(Mode.LATERAL_BEND),
+                               bend_rad=math.radians(10), hold_s=2.0, repetitions=1))  # fmt: skip
+    rec.replies.append(Reply(0.005, int(Command.START), True, 0, 1))
+    tl = rec.timeline
+    t = np.arange(0.0, float(rec.t_s[-1]), 0.02)
+    state = np.where(t < 0.2, int(State.READY), int(State.RUNNING))
+    end = float(rec.t_s[-1]) - 1.0
+    state = np.where(t >= end, int(State.READY), state)
+    zeros = np.zeros(len(t), dtype=np.int64)
+    tl.t_s, tl.state, tl.mode, tl.fault, tl.cycle_count = t, state, zeros, zeros, zeros.copy()
+    tl.phase = np.zeros(len(t))
+    assert one(rec, "bend_angle", target_rad=math.radians(10)).passed
+    rec.tail.true_rad[rec.t_s >= end - 0.5] = math.radians(3.0)  # the stage left bent
+    fails(one(rec, "bend_angle", target_rad=math.radians(10)), "not back at 0")

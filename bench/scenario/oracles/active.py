@@ -42,28 +42,21 @@ def _path(record: RunRecord, spec: Any, end_tau: float) -> tuple[Any, Any, Any]:
 
 def _session(record: RunRecord) -> tuple[dict[str, Any], float, float] | None:
     """The active session's parameters, its accepted time and where it ended."""
-    for ev in record.events_of(HMI_COMMAND):
-        info = ev.info
-        if int(info.get("command", -1)) != int(Command.START) or int(info.get("mode", -1)) != int(
-            Mode.ACTIVE
-        ):
+    for ev in record.accepted_commands(int(Command.START)):
+        if int(ev.info.get("mode", -1)) != int(Mode.ACTIVE):
             continue
-        acc = [
-            r.t_s
-            for r in record.replies
-            if r.command == int(Command.START) and r.accepted and ev.t_s <= r.t_s <= ev.t_s + 0.5
-        ]
-        if not acc:
-            return None
-        later = [e.t_s for e in record.events_of(HMI_COMMAND) if e.t_s > acc[0]]
+        reply = record.answer(ev)
+        assert reply is not None
+        t_acc = reply.t_s
+        later = [e.t_s for e in record.events_of(HMI_COMMAND) if e.t_s > t_acc]
         tl = record.timeline
-        running = np.flatnonzero((tl.t_s >= acc[0]) & (tl.state == int(State.RUNNING)))
+        running = np.flatnonzero((tl.t_s >= t_acc) & (tl.state == int(State.RUNNING)))
         if running.size:  # the session ends when the controller stops running it
             left = np.flatnonzero((tl.t_s > tl.t_s[running[0]]) & (tl.state != int(State.RUNNING)))
             if left.size:
                 later.append(float(tl.t_s[left[0]]))
         end = min(later) if later else float(record.t_s[-1])
-        return dict(info), acc[0], end
+        return dict(ev.info), t_acc, end
     return None
 
 

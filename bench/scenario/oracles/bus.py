@@ -106,6 +106,18 @@ def conformance(record: RunRecord, check: Check) -> CheckResult:
         and _from_controller(record, r.message)
         and not _in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
     ]
+    wrong_version = [
+        x for x in record.protocol_seen
+        if (int(x[1]), int(x[2])) != tuple(record.protocol_dbc[:2])
+        or (x[3] >= 0 and int(x[3]) != record.protocol_dbc[2])
+    ]  # fmt: skip
+    if wrong_version:
+        t, major, minor, patch = wrong_version[0]
+        said = f"{int(major)}.{int(minor)}" + (f".{int(patch)}" if patch >= 0 else "")
+        want = ".".join(str(int(v)) for v in record.protocol_dbc)
+        return result(check, len(wrong_version), 0, "frames", False,
+                      f"conformance: the controller announced protocol version {said} at "
+                      f"t={t:.3f} s, the DBC's is {want}", t_s=t)  # fmt: skip
     if not bad:
         n = sum(len(v) for k, v in record.frames.items() if _from_controller(record, k))
         if not n:

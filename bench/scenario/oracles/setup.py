@@ -17,16 +17,12 @@ from bench.report.results import CheckResult
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import limit, no_looser, not_judged, result
-from bench.scenario.record import HMI_COMMAND, SETUP_AXES, SETUP_TARGETS, RunRecord
+from bench.scenario.record import SETUP_AXES, SETUP_TARGETS, RunRecord
 
 
 def setup(record: RunRecord, check: Check) -> list[CheckResult]:
     """At the first ready after each SETUP: axes at their targets, handles at the start pose."""
-    cmds = [
-        e.t_s
-        for e in record.events_of(HMI_COMMAND)
-        if int(e.info.get("command", -1)) == int(Command.SETUP)
-    ]
+    cmds = [e.t_s for e in record.accepted_commands(int(Command.SETUP))]
     if not cmds or record.setup is None:
         return [not_judged(check, "setup: no SETUP command in the run", "mm")]
     tl = record.timeline

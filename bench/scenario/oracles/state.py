@@ -86,6 +86,8 @@ def state_machine(record: RunRecord, check: Check) -> CheckResult:
             known = prev in State._value2member_map_
             if prev != st and known and State(st) not in allowed.get(State(prev), set()):
                 bad.append((t, f"{state_name(prev)} -> {state_name(st)}"))
+    bad.extend(_modes_while_running(record))
+    bad.sort()
     if bad:
         return result(
             check,
@@ -107,6 +109,23 @@ def state_machine(record: RunRecord, check: Check) -> CheckResult:
         f"state_machine: {len(tl)} Controller_State frames, {changes} state change(s), "
         "all along the state machine",
     )
+
+
+def _modes_while_running(record: RunRecord) -> list[tuple[float, str]]:
+    """Running frames whose mode is not the one the accepted START asked for."""
+    tl = record.timeline
+    starts = [(e.t_s, int(e.info.get("mode", 0)))
+              for e in record.accepted_commands(int(Command.START))]  # fmt: skip
+    out: list[tuple[float, str]] = []
+    for k, (t0, mode) in enumerate(starts):
+        t1 = starts[k + 1][0] if k + 1 < len(starts) else float("inf")
+        m = (tl.t_s > t0) & (tl.t_s < t1) & (tl.state == int(State.RUNNING)) & (tl.mode != mode)
+        hit = np.flatnonzero(m)
+        if hit.size:
+            i = int(hit[0])
+            out.append((float(tl.t_s[i]), f"running in mode {_name(Mode, int(tl.mode[i]))}, "
+                        f"the START asked for {_name(Mode, mode)}"))  # fmt: skip
+    return out
 
 
 def sessions(record: RunRecord, check: Check) -> CheckResult:

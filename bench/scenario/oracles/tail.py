@@ -43,16 +43,11 @@ def _rest(t: FloatArray, x: FloatArray, band: float) -> BoolArray:
 
 def _bend_sessions(record: RunRecord) -> list[dict[str, Any]]:
     """The lateral-bend STARTs the controller accepted, with their parameters and time."""
-    out = []
-    for e in record.events_of(HMI_COMMAND):
-        if int(e.info.get("command", -1)) != int(Command.START):
-            continue
-        if int(e.info.get("mode", -1)) != int(Mode.LATERAL_BEND):
-            continue
-        if any(r.command == int(Command.START) and r.accepted and e.t_s <= r.t_s <= e.t_s + 0.5
-               for r in record.replies):  # fmt: skip
-            out.append({**e.info, "t": e.t_s})
-    return out
+    return [
+        {**e.info, "t": e.t_s}
+        for e in record.accepted_commands(int(Command.START))
+        if int(e.info.get("mode", -1)) == int(Mode.LATERAL_BEND)
+    ]
 
 
 def _holds(record: RunRecord, target: float) -> list[tuple[float, float, float]]:
@@ -130,14 +125,36 @@ def bend_angle(record: RunRecord, check: Check) -> CheckResult:
     err, start, dur, held = max(errs)
     first = holds[0][2]
     sign_ok = math.copysign(1.0, first) == math.copysign(1.0, target) or target == 0
-    passed = err <= tol and sign_ok
+    back = _back_at_zero(record)
+    passed = err <= tol and sign_ok and (back is None or abs(back[1]) * DEG <= tol)
     msg = (
         f"bend_angle: worst hold {held * DEG:.3f} deg for {dur:.2f} s from t={start:.3f} s, "
         f"target {target * DEG:g} +/- {tol:g} deg ({len(holds)} hold(s))"
     )
     if not sign_ok:
         msg += f"; the first hold bends the wrong way ({first * DEG:.2f} deg)"
+    if back is not None and abs(back[1]) * DEG > tol:
+        msg += (f"; when the session ended (ready at t={back[0]:.3f} s) the stage stood at "
+                f"{back[1] * DEG:.3f} deg, not back at 0")  # fmt: skip
     return result(check, err, tol, "deg", passed, msg, t_s=start)
+
+
+def _back_at_zero(record: RunRecord) -> tuple[float, float] | None:
+    """(time, stage angle) when an accepted bend session that ran to its end reported ready."""
+    sessions = _bend_sessions(record)
+    if len(sessions) != 1 or _interrupted(record, float(sessions[0]["t"])) is not None:
+        return None
+    tl = record.timeline
+    t0 = float(sessions[0]["t"])
+    run = np.flatnonzero((tl.t_s > t0) & (tl.state == int(State.RUNNING)))
+    if not run.size:
+        return None
+    ready = np.flatnonzero((tl.t_s > tl.t_s[run[0]]) & (tl.state == int(State.READY)))
+    if not ready.size:
+        return None
+    t = float(tl.t_s[ready[0]])
+    i = min(int(np.searchsorted(record.t_s, t)), len(record.t_s) - 1)
+    return t, float(record.tail.true_rad[i])
 
 
 def bend_hold(record: RunRecord, check: Check) -> CheckResult:

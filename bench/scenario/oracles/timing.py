@@ -319,6 +319,63 @@ def crawl_start(record: RunRecord, check: Check) -> list[CheckResult]:
     return out
 
 
+def reported_phase(record: RunRecord, check: Check) -> CheckResult:
+    """While each predicted crawl runs (before any stop), Controller_State.Phase against the
+    fraction of the fundamental cycle the crawl's time has reached, and CycleCount against the
+    cycles it completed (REQ-PROT-008)."""
+    from bench.kinematics.session import CrawlPlan
+
+    lim = limit(check, "max_cycles", "REQ-PROT-008")
+    tl = record.timeline
+    worst: tuple[float, float, float, float] | None = None  # err, t, reported, expected
+    count_bad: tuple[float, int, int] | None = None
+    judged = 0
+    for a in _crawl_sessions(record):
+        t0 = a.get("start_used_s")
+        if t0 is None or record.trajectory is None:
+            continue
+        plan = CrawlPlan(record.arm, record.trajectory, speed_scale=float(a["speed"]),
+                         repetitions=int(a["repetitions"]) or 10_000,
+                         ramp_s=record.limits.ramp_s)  # fmt: skip
+        end = min(float(a.get("end_s", math.inf)), float(a.get("stop_s", math.inf)))
+        m = (tl.t_s >= t0) & (tl.t_s < min(end, t0 + plan.stop_time_s))
+        m &= tl.state == int(State.RUNNING)
+        if not m.any():
+            continue
+        t = tl.t_s[m]
+        tau, _, _ = plan.wave_time(t - t0)
+        cycles = tau / plan.period_s
+        expected = np.mod(cycles, 1.0)
+        got = tl.phase[m]
+        err = np.abs(np.mod(got - expected + 0.5, 1.0) - 0.5)
+        # a frame sent just as a cycle completes may count either side of it
+        want_n = np.floor(cycles + 1e-9)
+        off = np.abs(tl.cycle_count[m] - want_n) > 0
+        near_edge = np.minimum(expected, 1.0 - expected) <= lim
+        n_bad = np.flatnonzero(off & ~near_edge)
+        judged += int(m.sum())
+        i = int(np.argmax(err))
+        if worst is None or err[i] > worst[0]:
+            worst = (float(err[i]), float(t[i]), float(got[i]), float(expected[i]))
+        if n_bad.size and count_bad is None:
+            j = int(n_bad[0])
+            count_bad = (float(t[j]), int(tl.cycle_count[m][j]), int(want_n[j]))
+    if worst is None or not judged:
+        return not_judged(check, "reported_phase: no crawl ran", "cycles")
+    err, tw, got_p, exp_p = worst
+    passed = err <= lim and count_bad is None
+    msg = (
+        f"reported_phase: worst Phase {got_p:.4f} at t={tw:.3f} s against the crawl's "
+        f"{exp_p:.4f} (off by {err:.4f} cycles, limit {lim:g}) over {judged} frames"
+    )
+    if count_bad is not None:
+        msg += (
+            f"; CycleCount {count_bad[1]} at t={count_bad[0]:.3f} s, the crawl had completed "
+            f"{count_bad[2]}"
+        )
+    return result(check, err, lim, "cycles", passed, msg, t_s=tw)
+
+
 def stop_ramp(record: RunRecord, check: Check) -> list[CheckResult]:
     """From each HMI STOP sent while a session ran to the controller reporting ready."""
     lim = limit(check, "max_s", "REQ-MOT-005")
@@ -458,6 +515,17 @@ register(
         crawl_start,
         lambda p: ("REQ-MOT-004",),
         _parse_max_s("REQ-MOT-004"),
+        implicit=True,
+        applies=_has_start(CRAWL),
+    ),
+    CheckKind(
+        "reported_phase",
+        _obj(
+            "REQ-PROT-008: Controller_State's Phase and CycleCount while a crawl runs",
+            max_cycles=_POS,
+        ),
+        reported_phase,
+        lambda p: ("REQ-PROT-008",),
         implicit=True,
         applies=_has_start(CRAWL),
     ),

@@ -158,6 +158,9 @@ class RecordBuilder:
         self.senders: dict[str, str] = {}
         self._names: dict[int, str] = {}
         self._views: Any = None
+        self.protocol_dbc: tuple[int, int, int] = (0, 0, 0)
+        self._protocol: list[list[float]] = []
+        self._last_protocol: dict[str, tuple[float, ...]] = {}
         self._protocol_info(binding, codec)
 
     def _protocol_info(self, binding: Any, codec: Any) -> None:
@@ -173,6 +176,7 @@ class RecordBuilder:
 
         self._views = Views(binding)
         codec = codec or binding.codec
+        self.protocol_dbc = tuple(codec.protocol_version)
         for spec in codec.messages:
             self._names[spec.frame_id] = spec.name
             if spec.cycle_s:
@@ -301,6 +305,14 @@ class RecordBuilder:
                         int(v.get("reason", 0)),
                         int(v.get("sequence", 0)),
                     )
+            elif group in ("protocol", "heartbeat"):
+                major = v.get("major", v.get("protocol_major"))
+                minor = v.get("minor", v.get("protocol_minor"))
+                if major is not None and minor is not None:
+                    got = (float(major), float(minor), float(v.get("patch", -1)))
+                    if got != self._last_protocol.get(group):
+                        self._last_protocol[group] = got
+                        self._protocol.append([t, *got])
         elif group == "setpoint":
             self.command(
                 dev,
@@ -493,6 +505,8 @@ class RecordBuilder:
             alignment=list(self.alignment),
             trajectory=self.trajectory,
             clock=self.clock,
+            protocol_dbc=self.protocol_dbc,
+            protocol_seen=[list(x) for x in self._protocol],
         )
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -325,6 +325,11 @@ class RunRecord:
     trajectory: CrawlSpec | None = None
     #: the bench clock of the run: "virtual" (lockstep) or "realtime" (wall clock)
     clock: str = "virtual"
+    #: the DBC's protocol version (major, minor, patch)
+    protocol_dbc: tuple[int, int, int] = (0, 0, 0)
+    #: every distinct protocol version the controller announced: [t_s, major, minor, patch]
+    #: (patch -1: from its heartbeat, which carries no patch)
+    protocol_seen: list[list[float]] = field(default_factory=list)
 
     def __len__(self) -> int:
         return len(self.t_s)
@@ -334,6 +339,30 @@ class RunRecord:
 
     def events_of(self, *kinds: str) -> list[Event]:
         return [e for e in self.events if e.kind in kinds]
+
+    #: how long after a console command its reply may come and still be its answer
+    REPLY_WINDOW_S: ClassVar[float] = 0.5
+
+    def answer(self, command_event: Event) -> Reply | None:
+        """The controller's reply to an ``hmi_command`` event: the first reply naming its
+        command within REPLY_WINDOW_S (None: it got none)."""
+        c = int(command_event.info.get("command", -1))
+        t = command_event.t_s
+        for r in self.replies:
+            if t <= r.t_s <= t + self.REPLY_WINDOW_S and r.command == c:
+                return r
+        return None
+
+    def accepted_commands(self, command: int | None = None) -> list[Event]:
+        """The console's commands (of ``command``, or all) that the controller accepted."""
+        out = []
+        for e in self.events_of(HMI_COMMAND):
+            if command is not None and int(e.info.get("command", -1)) != command:
+                continue
+            r = self.answer(e)
+            if r is not None and r.accepted:
+                out.append(e)
+        return out
 
     def timeseries(self) -> Any:
         """The :class:`bench.report.Timeseries` for the report's plots (NaN: no prediction)."""
