@@ -13,7 +13,6 @@ Where several messages carry a table (every drive's ``Setpoint.Command``), they 
 
 from __future__ import annotations
 
-import argparse
 import re
 import sys
 from pathlib import Path
@@ -166,17 +165,15 @@ def render(dbc_path: Path | None = None) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m bench.protocol.generate", description=__doc__)
-    ap.add_argument("--check", action="store_true", help="only compare; exit 1 when they differ")
-    args = ap.parse_args(argv)
-    text = render()
-    if args.check:
-        same = OUT.is_file() and OUT.read_text(encoding="utf-8") == text
-        print(f"{OUT.name}: {'matches' if same else 'differs from'} the DBC")
-        return 0 if same else 1
-    OUT.write_text(text, encoding="utf-8")
-    print(f"wrote {OUT}")
-    return 0
+    from bench.generated import main as generated_main
+
+    return generated_main(
+        argv,
+        "python -m bench.protocol.generate",
+        __doc__,
+        lambda: {OUT: render()},
+        "the DBC's value tables",
+    )
 
 
 if __name__ == "__main__":

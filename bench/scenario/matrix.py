@@ -12,7 +12,6 @@ so they stay alike; ``scenarios/safety/`` is their home.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -171,24 +170,16 @@ def files() -> dict[Path, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m bench.scenario.matrix", description=__doc__)
-    ap.add_argument("--check", action="store_true", help="only compare; exit 1 when they differ")
-    args = ap.parse_args(argv)
-    want = files()
-    if args.check:
-        bad = [p.name for p, text in want.items()
-               if not p.is_file() or p.read_text(encoding="utf-8") != text]  # fmt: skip
-        extra = sorted(p.name for p in OUT.glob("*.yaml") if p not in want)
-        for n in bad:
-            print(f"{n}: differs from its template (python -m bench.scenario.matrix)")
-        for n in extra:
-            print(f"{n}: not written by the matrix")
-        return 1 if bad or extra else 0
-    OUT.mkdir(parents=True, exist_ok=True)
-    for p, text in want.items():
-        p.write_text(text, encoding="utf-8")
-    print(f"wrote {len(want)} files to {OUT}")
-    return 0
+    from bench.generated import main as generated_main
+
+    return generated_main(
+        argv,
+        "python -m bench.scenario.matrix",
+        __doc__,
+        files,
+        "the safety matrix template",
+        directory=OUT,
+    )
 
 
 if __name__ == "__main__":

@@ -11,7 +11,6 @@ $schema=...``) and the loader validates with it.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -206,17 +205,15 @@ def render() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m bench.scenario.schema", description=__doc__)
-    ap.add_argument("--check", action="store_true", help="only compare; exit 1 when they differ")
-    args = ap.parse_args(argv)
-    text = render()
-    if args.check:
-        same = OUT.is_file() and OUT.read_text(encoding="utf-8") == text
-        print(f"{OUT.name}: {'matches' if same else 'differs from'} the step and check kinds")
-        return 0 if same else 1
-    OUT.write_text(text, encoding="utf-8")
-    print(f"wrote {OUT}")
-    return 0
+    from bench.generated import main as generated_main
+
+    return generated_main(
+        argv,
+        "python -m bench.scenario.schema",
+        __doc__,
+        lambda: {OUT: render()},
+        "the step and check kinds",
+    )
 
 
 if __name__ == "__main__":

@@ -78,3 +78,23 @@ def test_a_new_check_family_is_one_module(tmp_path: Path, monkeypatch: pytest.Mo
         assert "check_always_ten" in build()["$defs"]
     finally:
         sys.modules.pop("bench.scenario.oracles.extra_family", None)
+
+
+def test_the_safety_matrix_files_are_the_written_ones() -> None:
+    from bench.scenario import matrix
+
+    assert matrix.main(["--check"]) == 0, "run python -m bench.scenario.matrix"
+
+
+def test_the_safety_matrix_covers_every_event_in_every_mode_and_on_each_side() -> None:
+    from bench.scenario import matrix, validate_paths
+
+    v = validate_paths([matrix.OUT])
+    assert not v.errors, v.errors
+    ids = {s.full_id for s in v.scenarios}
+    for mode in ("sync", "alternating", "bend", "active"):
+        for event in matrix.EVENTS:
+            assert any(i.startswith(f"{event}_{mode}") for i in ids), (event, mode)
+        assert {f"force_cap_{mode}[side=left]", f"force_cap_{mode}[side=right]"} <= ids
+        kinds = [i for i in ids if i.startswith(f"node_heartbeat_{mode}")]
+        assert len(kinds) == 6, kinds  # two drives, stepper, setup, force sensor, safety node

@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
@@ -19,7 +18,14 @@ from bench.protocol import Command, FaultCode
 from bench.report.results import CheckResult
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
-from bench.scenario.oracles.common import limit, no_looser, not_judged, result
+from bench.scenario.oracles.common import (
+    POSITIVE,
+    limit,
+    not_judged,
+    obj,
+    result,
+    tighten_only,
+)
 from bench.scenario.record import (
     BUS_FAULT_END,
     BUS_FAULT_START,
@@ -374,60 +380,44 @@ def bus_load(record: RunRecord, check: Check) -> CheckResult:
     )
 
 
-def _parse(rid: str, key: str) -> Any:
-    def parse(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
-        no_looser(ctx, body, params, key, rid, kp)
-
-    return parse
-
-
-def _obj(desc: str, **props: Any) -> dict[str, Any]:
-    return {
-        "type": "object",
-        "additionalProperties": False,
-        "description": desc,
-        "properties": props,
-    }
-
-
-_POS = {"type": "number", "exclusiveMinimum": 0}
+_POS = POSITIVE
 
 register(
     CheckKind(
         "conformance",
-        _obj("REQ-PROT-001/003: every controller frame passes DLC, counter, CRC and range checks"),
+        obj("REQ-PROT-001/003: every controller frame passes DLC, counter, CRC and range checks"),
         conformance,
         lambda p: ("REQ-PROT-001", "REQ-PROT-003"),
         implicit=True,
     ),
     CheckKind(
         "e2e",
-        _obj("every injected end-to-end fault is caught"),
+        obj("every injected end-to-end fault is caught"),
         e2e,
         lambda p: ("REQ-SAFE-009", "REQ-PROT-001"),
     ),
     CheckKind(
         "cycle_times",
-        _obj("REQ-PROT-002/005: cyclic messages within their DBC cycle time", tol_pct=_POS),
+        obj("REQ-PROT-002/005: cyclic messages within their DBC cycle time", tol_pct=_POS),
         cycle_times,
         lambda p: ("REQ-PROT-002", "REQ-PROT-005"),
-        _parse("REQ-PROT-002", "tol_pct"),
+        tighten_only("REQ-PROT-002", "tol_pct"),
         implicit=True,
     ),
     CheckKind(
         "command_replies",
-        _obj("REQ-PROT-004: every command answered in time", max_ms=_POS),
+        obj("REQ-PROT-004: every command answered in time", max_ms=_POS),
         command_replies,
         lambda p: ("REQ-PROT-004",),
-        _parse("REQ-PROT-004", "max_s"),
+        tighten_only("REQ-PROT-004", "max_s"),
         implicit=True,
     ),
     CheckKind(
         "bus_load",
-        _obj("REQ-PROT-007: the bus load", max_pct=_POS),
+        obj("REQ-PROT-007: the bus load", max_pct=_POS),
         bus_load,
         lambda p: ("REQ-PROT-007",),
-        _parse("REQ-PROT-007", "max_pct"),
+        tighten_only("REQ-PROT-007", "max_pct"),
         implicit=True,
     ),
 )

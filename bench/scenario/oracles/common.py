@@ -133,3 +133,25 @@ def no_looser(
             *kp,
             yaml_key,
         )
+
+
+def obj(desc: str, **props: Any) -> dict[str, Any]:
+    """A check kind's schema fragment: an object with these properties and no others."""
+    return {"type": "object", "additionalProperties": False, "description": desc,
+            "properties": props}  # fmt: skip
+
+
+#: schema of a limit a scenario may give (a positive number)
+POSITIVE = {"type": "number", "exclusiveMinimum": 0}
+#: ... or zero (a tolerance)
+NON_NEGATIVE = {"type": "number", "minimum": 0}
+
+
+def tighten_only(rid: str, *keys: str) -> Any:
+    """A check kind's parse: each of ``keys`` may tighten requirement ``rid``, never loosen it."""
+
+    def parse(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
+        for key in keys:
+            no_looser(ctx, body, params, key, rid, kp)
+
+    return parse

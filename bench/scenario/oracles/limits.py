@@ -24,9 +24,11 @@ from bench.scenario.oracles.common import (
     DEG,
     JOINTS,
     MOVING_STATES,
+    NON_NEGATIVE,
     limit,
     no_looser,
     not_judged,
+    obj,
     result,
     sides_of,
     states_at_samples,
@@ -284,21 +286,12 @@ def _parse_tol(rid: str, key: str) -> Any:
     return parse
 
 
-def _obj(desc: str, **props: Any) -> dict[str, Any]:
-    return {
-        "type": "object",
-        "additionalProperties": False,
-        "description": desc,
-        "properties": props,
-    }
-
-
-_POS = {"type": "number", "minimum": 0}
+_POS = NON_NEGATIVE
 
 register(
     CheckKind(
         "range_of_motion",
-        _obj(
+        obj(
             "REQ-ROM-001: joints inside the range of motion",
             tol_deg=_POS,
             side={"$ref": "#/$defs/side"},
@@ -310,7 +303,7 @@ register(
     ),
     CheckKind(
         "velocity_limit",
-        _obj("REQ-ROM-002: joint speeds below the limit", max_pct=_POS),
+        obj("REQ-ROM-002: joint speeds below the limit", max_pct=_POS),
         velocity_limit,
         lambda p: ("REQ-ROM-002",),
         _parse_tol("REQ-ROM-002", "max_pct"),
@@ -318,7 +311,7 @@ register(
     ),
     CheckKind(
         "setpoint_limits",
-        _obj(
+        obj(
             "REQ-ROM-003/004/005: the firmware's handle setpoints "
             "inside the travel, within speed and acceleration",
             max_pct=_POS,

@@ -369,30 +369,16 @@ def reaction(record: RunRecord, check: Check) -> list[CheckResult]:
             if axis not in SERVO_AXES:
                 out.append(not_judged(check, f"{base}: {axis} is not a servo drive", "ms"))
                 continue
-            out.append(
-                _timed(
-                    check,
+            out.extend(
+                _disable_and_report(
                     record,
-                    f"{base}.disable",
+                    check,
+                    base,
                     "REQ-SAFE-007",
+                    t,
                     t0,
-                    _all_disabled_at(record, t0, SERVO_AXES, False),
-                    "all six drives commanded off",
+                    FaultCode.DRIVE_FAULT,
                     f"{axis}'s FAULT status",
-                )
-            )
-            rep = _first_state(record, t, (State.FAULT,), FaultCode.DRIVE_FAULT)
-            out.append(
-                _timed(
-                    check,
-                    record,
-                    f"{base}.report",
-                    "REQ-SAFE-002",
-                    t0,
-                    rep[0] if rep else None,
-                    "fault drive_fault reported",
-                    f"{axis}'s FAULT status",
-                    _change(record, t) if rep is None else "",
                 )
             )
         else:
@@ -408,33 +394,9 @@ def _bus_fault(record: RunRecord, check: Check, base: str, ev: Event) -> list[Ch
         third = _nth_tx_after(record, msg, t, 3 * int(info.get("every", 1) or 1))
         if third is None:
             return [not_judged(check, f"{base}: fewer than three bad {msg} frames were sent", "ms")]
-        out = [
-            _timed(
-                check,
-                record,
-                f"{base}.disable",
-                "REQ-SAFE-009",
-                third,
-                _all_disabled_at(record, third, SERVO_AXES, False),
-                "all six drives commanded off",
-                f"the third bad {msg}",
-            )
-        ]
-        rep = _first_state(record, t, (State.FAULT,), FaultCode.E2E)
-        out.append(
-            _timed(
-                check,
-                record,
-                f"{base}.report",
-                "REQ-SAFE-002",
-                third,
-                rep[0] if rep else None,
-                "fault e2e reported",
-                f"the third bad {msg}",
-                _change(record, t) if rep is None else "",
-            )
+        return _disable_and_report(
+            record, check, base, "REQ-SAFE-009", t, third, FaultCode.E2E, f"the third bad {msg}"
         )
-        return out
     if kind in ("drop", "silence") and to_controller and group == "status" and msg:
         last = _last_tx(record, msg, t)
         return _detect_and_stop(
@@ -461,6 +423,29 @@ def _bus_fault(record: RunRecord, check: Check, base: str, ev: Event) -> list[Ch
         )
     what = f"{kind} {msg or info.get('node') or 'every message'} ({info.get('direction', 'tx')})"
     return [not_judged(check, f"{base}: no reaction is required of {what}", "ms")]
+
+
+def _disable_and_report(
+    record: RunRecord,
+    check: Check,
+    base: str,
+    rid: str,
+    t_ev: float,
+    t_from: float,
+    fault: FaultCode,
+    why: str,
+) -> list[CheckResult]:
+    """An immediate fault: every servo drive commanded off (``rid``) and the fault reported
+    (REQ-SAFE-002), both timed from ``t_from`` (the frame that made the fault)."""
+    rep = _first_state(record, t_ev, (State.FAULT,), fault)
+    return [
+        _timed(check, record, f"{base}.disable", rid, t_from,
+               _all_disabled_at(record, t_from, SERVO_AXES, False),
+               "all six drives commanded off", why),
+        _timed(check, record, f"{base}.report", "REQ-SAFE-002", t_from, rep[0] if rep else None,
+               f"fault {fault.name.lower()} reported", why,
+               _change(record, t_ev) if rep is None else ""),
+    ]  # fmt: skip
 
 
 def _estop_resets(record: RunRecord, check: Check, base: str, ev: Event) -> list[CheckResult]:

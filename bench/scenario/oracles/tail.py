@@ -17,7 +17,15 @@ from bench.protocol import Command, Mode, State
 from bench.report.results import CheckResult
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
-from bench.scenario.oracles.common import DEG, limit, no_looser, not_judged, result
+from bench.scenario.oracles.common import (
+    DEG,
+    POSITIVE,
+    limit,
+    no_looser,
+    not_judged,
+    obj,
+    result,
+)
 from bench.scenario.record import HMI_COMMAND, BoolArray, FloatArray, RunRecord
 
 #: lost_steps: a hybrid stepper's rotor lags its microstep count by less than one full step
@@ -262,21 +270,12 @@ def _bends(s: Any) -> bool:
     return any(isinstance(st, HmiStep) and st.mode is Mode.LATERAL_BEND for st in s.steps)
 
 
-def _obj(desc: str, **props: Any) -> dict[str, Any]:
-    return {
-        "type": "object",
-        "additionalProperties": False,
-        "description": desc,
-        "properties": props,
-    }
-
-
-_POS = {"type": "number", "exclusiveMinimum": 0}
+_POS = POSITIVE
 
 register(
     CheckKind(
         "bend_angle",
-        _obj(
+        obj(
             "REQ-BEND-001: the tail stage holds +/- the bend target",
             target_deg={"type": "number"},
             tol_deg=_POS,
@@ -289,7 +288,7 @@ register(
     ),
     CheckKind(
         "bend_hold",
-        _obj("REQ-BEND-002: each hold lasts the session's hold time", tol_s=_POS),
+        obj("REQ-BEND-002: each hold lasts the session's hold time", tol_s=_POS),
         bend_hold,
         lambda p: ("REQ-BEND-002",),
         _parse("REQ-BEND-002", "tol_s"),
@@ -298,7 +297,7 @@ register(
     ),
     CheckKind(
         "lost_steps",
-        _obj(
+        obj(
             "REQ-BEND-003: no lost steps of the tail stepper",
             max_steps={"type": "integer", "minimum": 0},
         ),

@@ -23,12 +23,14 @@ from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import (
     DEG,
+    POSITIVE,
     fail,
     limit,
-    no_looser,
     not_judged,
+    obj,
     result,
     states_at_samples,
+    tighten_only,
     wrap,
 )
 from bench.scenario.record import HMI_COMMAND, BoolArray, FloatArray, RunRecord
@@ -427,21 +429,6 @@ def stop_ramp(record: RunRecord, check: Check) -> list[CheckResult]:
     return out
 
 
-def _parse_period(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
-    no_looser(ctx, body, params, "tol_s", "REQ-MOT-002", kp)
-
-
-def _parse_phase(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
-    no_looser(ctx, body, params, "tol_rad", "REQ-MOT-003", kp)
-
-
-def _parse_max_s(rid: str) -> Any:
-    def parse(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: Any) -> None:
-        no_looser(ctx, body, params, "max_s", rid, kp)
-
-    return parse
-
-
 def _has_start(modes: tuple[Mode, ...]) -> Any:
     def applies(s: Any) -> bool:
         from bench.scenario.steps.hmi import HmiStep
@@ -465,39 +452,30 @@ def _stops_a_crawl(s: Any) -> bool:
     )
 
 
-def _obj(desc: str, **props: Any) -> dict[str, Any]:
-    return {
-        "type": "object",
-        "additionalProperties": False,
-        "description": desc,
-        "properties": props,
-    }
-
-
-_POS = {"type": "number", "exclusiveMinimum": 0}
+_POS = POSITIVE
 
 register(
     CheckKind(
         "period",
-        _obj("REQ-MOT-002: the crawl period (default 24 s / speed)", expected_s=_POS, tol_s=_POS),
+        obj("REQ-MOT-002: the crawl period (default 24 s / speed)", expected_s=_POS, tol_s=_POS),
         period,
         lambda p: ("REQ-MOT-002",),
-        _parse_period,
+        tighten_only("REQ-MOT-002", "tol_s"),
     ),
     CheckKind(
         "phase",
-        _obj(
+        obj(
             "REQ-MOT-003: right shoulder behind the left (default from the mode)",
             expected_deg={"type": "number"},
             tol_deg=_POS,
         ),
         phase,
         lambda p: ("REQ-MOT-003",),
-        _parse_phase,
+        tighten_only("REQ-MOT-003", "tol_rad"),
     ),
     CheckKind(
         "cycle_count",
-        _obj(
+        obj(
             "REQ-MOT-006: completed crawl cycles per session (default: "
             "the repetitions of a session that ran to its end)",
             expected={"type": "integer", "minimum": 0},
@@ -507,20 +485,20 @@ register(
     ),
     CheckKind(
         "crawl_start",
-        _obj(
+        obj(
             "REQ-MOT-004: the crawl begins within the limit of the "
             "accepted START (and its approach move)",
             max_ms=_POS,
         ),
         crawl_start,
         lambda p: ("REQ-MOT-004",),
-        _parse_max_s("REQ-MOT-004"),
+        tighten_only("REQ-MOT-004", "max_s"),
         implicit=True,
         applies=_has_start(CRAWL),
     ),
     CheckKind(
         "reported_phase",
-        _obj(
+        obj(
             "REQ-PROT-008: Controller_State's Phase and CycleCount while a crawl runs",
             max_cycles=_POS,
         ),
@@ -531,10 +509,10 @@ register(
     ),
     CheckKind(
         "stop_ramp",
-        _obj("REQ-MOT-005: from an HMI STOP to ready", max_s=_POS),
+        obj("REQ-MOT-005: from an HMI STOP to ready", max_s=_POS),
         stop_ramp,
         lambda p: ("REQ-MOT-005",),
-        _parse_max_s("REQ-MOT-005"),
+        tighten_only("REQ-MOT-005", "max_s"),
         implicit=True,
         applies=_stops_a_crawl,
     ),
