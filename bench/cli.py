@@ -1,20 +1,32 @@
-"""The ``bench`` command line."""
+"""The bench command line: run scenarios against a firmware and report what happened."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
+import math
+import os
 import pkgutil
+import signal
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import bench.perf
+from bench import limits
 from bench.errors import BenchError, InputError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+EXIT_CODES = "exit codes: 0 every scenario passed, 1 a check failed or a run did not finish, " \
+    "2 invalid input (an option, a scenario, device, patient, binding or DBC file)"  # fmt: skip
+#: the bench's log records of a run, in its report directory
+RUN_LOG = "bench.log"
+#: the largest seed (numpy's seeds are unsigned 32-bit words)
+MAX_SEED = 2**32 - 1
 
 
 def _perf_targets() -> list[str]:
@@ -40,15 +52,67 @@ def _cmd_device(args: argparse.Namespace) -> int:
 
 def _overrides(items: list[str] | None) -> dict[str, Any]:
     """``-p speed=0.5`` -> ``{"speed": 0.5}`` (the value is read as YAML)."""
-    import yaml
+
+    from bench.yamlio import yaml_value
 
     out: dict[str, Any] = {}
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise InputError(f"-p {item!r}: expected NAME=VALUE")
-        out[name.strip()] = yaml.safe_load(value)
+        try:
+            out[name.strip()] = yaml_value(value)
+        except InputError as exc:
+            raise InputError(f"-p {item!r}: {exc}") from None
     return out
+
+
+def _seed(text: str) -> int:
+    """``--seed``: an integer 0 .. 2**32 - 1."""
+    try:
+        n = int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= n <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"{n} is outside 0 .. {MAX_SEED}")
+    return n
+
+
+def _positive_s(text: str) -> float:
+    """A number of seconds > 0 (not NaN, not infinity)."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number of seconds > 0")
+    return x
+
+
+def _check_bus_spec(spec: str | None) -> None:
+    from bench.scenario.loader import bus_spec_problem
+
+    if spec is not None:
+        problem = bus_spec_problem(spec)
+        if problem:
+            raise InputError(f"--bus: {problem}")
+
+
+def _report_dir(raw: str) -> Path:
+    """``--report DIR``: created when missing; a file, a path under a file or a directory the
+    bench cannot write is an input error naming it."""
+    d = Path(raw)
+    for parent in [d, *d.parents]:
+        if parent.exists() and not parent.is_dir():
+            what = "is a file" if parent == d else f"is under {parent}, which is a file"
+            raise InputError(f"--report {raw}: {what}, not a directory")
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--report {raw}: cannot create the directory: {exc.strerror}") from None
+    if not os.access(d, os.W_OK | os.X_OK):
+        raise InputError(f"--report {raw}: the directory is not writable")
+    return d
 
 
 class _Progress:
@@ -76,12 +140,14 @@ class _Progress:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from bench.report import ReportWriter, format_table, read_report
+    from bench.report import Ending, ReportWriter, format_table, read_report
     from bench.scenario import validate_paths
     from bench.scenario.runner import ScenarioRun
 
     _check_firmware_spec(args.firmware)
-    v = validate_paths(args.paths, _overrides(args.param))
+    _check_bus_spec(args.bus)
+    binding = _binding_file(args.binding)
+    v = validate_paths(args.paths, _overrides(args.param), max_sim_s=args.max_sim_s)
     for err in v.errors:
         print(err, file=sys.stderr)
     if v.errors:
@@ -90,42 +156,44 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if not v.scenarios:
         print("no scenarios found", file=sys.stderr)
         return EXIT_INVALID
-    report_dir = Path(args.report)
+    report_dir = _report_dir(args.report)
     meta = {"bus": args.bus, "firmware": args.firmware, "clock": args.clock, "seed": args.seed}
     writer = ReportWriter(
         report_dir, meta={k: v for k, v in meta.items() if v is not None}, video=args.video
     )
+    writer.plan(v.scenarios)
     results = []
     interrupted = False
     tty = sys.stderr.isatty()
+    stop = _StopSignal()
+    log_counts: _RunLog | None = None
     try:
-        for scn in v.scenarios:
-            bar = _Progress(scn.full_id, tty and not args.quiet)
-            run = ScenarioRun(
-                scn,
-                bus=args.bus,
-                firmware=args.firmware,
-                clock=args.clock,
-                seed=args.seed,
-                report_dir=report_dir,
-                progress=bar,
-                gui=args.gui,
-            )
-            out = run.run()
-            bar.done()
-            writer.add(out.result, out.series, record=out.record)
-            results.append(out.result)
-            mark = "PASS" if out.result.passed else "FAIL"
-            print(f"{mark} {out.result.name}  ({out.result.sim_time_s:.1f} s sim, "
-                  f"{out.result.wall_time_s:.1f} s wall)")  # fmt: skip
-            for c in out.result.failed_checks:
-                where = f"{scn.path}:{c.line}" if c.line else str(scn.path)
-                print(f"     {where}: {c.describe()}")
-            if out.result.ended.value != "completed":
-                print(f"     run {out.result.ended.value}: {out.result.error}")
-                if out.result.ended.value == "interrupted" and "Ctrl-C" in out.result.error:
+        with stop, run_log(report_dir, args.verbose) as log_counts:
+            for scn in v.scenarios:
+                if stop.name:
+                    break
+                bar = _Progress(scn.full_id, tty and not args.quiet)
+                run = ScenarioRun(
+                    scn,
+                    bus=args.bus,
+                    firmware=args.firmware,
+                    clock=args.clock,
+                    seed=args.seed,
+                    report_dir=report_dir,
+                    progress=bar,
+                    gui=args.gui,
+                    binding=binding,
+                    sigterm=True,
+                )
+                out = run.run()
+                bar.done()
+                writer.add(out.result, out.series, record=out.record)
+                results.append(out.result)
+                _print_result(scn, out.result)
+                if out.result.ended is Ending.INTERRUPTED:
                     interrupted = True
                     break
+            interrupted = interrupted or stop.name is not None
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -133,10 +201,54 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print()
     print(format_table(read_report(report_dir)))
     print(f"report: {writer.json_path}, {writer.junit_path}, {writer.html_path}")
+    if log_counts is not None and log_counts.warnings:
+        print(
+            f"bench log: {report_dir / RUN_LOG} ({log_counts.warnings} warning(s), e.g. frames "
+            "the bench rejected; the verdicts above already count them)"
+        )
     if interrupted:
-        print("run interrupted: the report holds the scenarios finished so far", file=sys.stderr)
+        print(
+            "run interrupted: the report holds the scenarios finished so far; the rest are "
+            "listed as pending",
+            file=sys.stderr,
+        )
         return EXIT_FAILED
     return EXIT_OK if all(r.passed for r in results) else EXIT_FAILED
+
+
+def _print_result(scn: Any, r: Any) -> None:
+    from bench.report.show import status_word
+
+    print(f"{status_word(r)} {r.name}  ({r.sim_time_s:.1f} s sim, {r.wall_time_s:.1f} s wall)")
+    for c in r.failed_checks:
+        where = f"{scn.path}:{c.line}" if c.line else str(scn.path)
+        print(f"     {where}: {c.describe()}")
+    if r.ended.value != "completed":
+        print(f"     run {r.ended.value}: {r.error}")
+
+
+class _StopSignal:
+    """SIGTERM between scenarios (or while a report is written): remembered, then the run stops
+    after the current step of work, with the rest left pending. Inside a scenario's steps the
+    runner turns it into an interruption of that scenario."""
+
+    def __init__(self) -> None:
+        self.name: str | None = None
+        self._previous: Any = None
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        self.name = signal.Signals(signum).name
+
+    def __enter__(self) -> _StopSignal:
+        try:
+            self._previous = signal.signal(signal.SIGTERM, self._handler)
+        except ValueError:  # not the main thread: nothing to install
+            self._previous = None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGTERM, self._previous)
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -227,6 +339,21 @@ def _cmd_firmware(args: argparse.Namespace) -> int:
     return rc
 
 
+def _binding_file(raw: str | None) -> Path | None:
+    """``--binding FILE``: loaded once here, so a bad file is one line and exit 2."""
+    if raw is None:
+        return None
+    from bench.canbus.binding import load_binding
+
+    try:
+        load_binding(raw)
+    except InputError:
+        raise
+    except BenchError as exc:
+        raise InputError(f"--binding {raw}: {exc}") from None
+    return Path(raw)
+
+
 def _check_firmware_spec(spec: str | None) -> None:
     from bench.firmware import spec_problem
 
@@ -244,8 +371,20 @@ def _cmd_include_dir(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _firmware_help(external: bool = True) -> str:
+    from bench.firmware import firmware_names
+
+    names = [n for n in firmware_names() if external or n != "external"]
+    faulty = [n for n in names if n.startswith("faulty:")]
+    plain = [n for n in names if not n.startswith("faulty:") and ":" not in n]
+    return (
+        f"{' | '.join(plain)} (default reference), python:module:factory or sil:PATH; "
+        f"the faulty firmwares (one deliberate bug each): {', '.join(faulty)}"
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bench", description=__doc__)
+    parser = argparse.ArgumentParser(prog="bench", description=__doc__, epilog=EXIT_CODES)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -257,18 +396,35 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (_, text) in PASSTHROUGH.items():
         sub.add_parser(name, help=text, add_help=False)  # parsed by the module, see main()
 
-    p = sub.add_parser("run", help="run scenarios and write a report (exit 0 passed, 1 failed)")
+    p = sub.add_parser(
+        "run",
+        help="run scenarios and write a report (exit 0 passed, 1 failed, 2 invalid input)",
+        description="Run scenarios against a firmware and write a report directory.",
+        epilog=EXIT_CODES,
+    )
     p.add_argument("paths", nargs="+", help="scenario files or directories")
     p.add_argument("--bus", default=None, help="bus spec (default: the scenario's, 'virtual')")
-    p.add_argument(
-        "--firmware",
-        default=None,
-        metavar="SPEC",
-        help="reference (default), external, faulty:KIND, python:module:factory or sil:PATH",
-    )
+    p.add_argument("--firmware", default=None, metavar="SPEC", help=_firmware_help())
     p.add_argument("--clock", choices=("virtual", "realtime"), default=None)
-    p.add_argument("--seed", type=int, default=None, help="override the scenarios' seeds")
+    p.add_argument(
+        "--seed", type=_seed, default=None, help=f"override the scenarios' seeds (0..{MAX_SEED})"
+    )
     p.add_argument("--report", default="reports", help="report directory (default: reports)")
+    p.add_argument(
+        "--binding",
+        default=None,
+        metavar="FILE",
+        help="protocol binding YAML for every scenario (your own DBC; default: the scenario's "
+        "binding: key, else the shipped one)",
+    )
+    p.add_argument(
+        "--max-sim-s",
+        type=_positive_s,
+        default=None,
+        metavar="S",
+        help=f"the longest timeout_s a scenario may have (default {limits.MAX_SIM_S:g} s of "
+        "simulated time)",
+    )
     p.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
     p.add_argument(
         "--video",
@@ -281,13 +437,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE")
     p.set_defaults(func=_cmd_run)
 
-    p = sub.add_parser("firmware", help="run a firmware standalone on a bus (wall clock)")
+    p = sub.add_parser(
+        "firmware",
+        help="run a firmware standalone on a bus (wall clock)",
+        description="Run a lockstep firmware standalone on a bus, on the wall clock.",
+        epilog="exit codes: 0 stopped (Ctrl-C or --duration), 1 the firmware died, 2 invalid input",
+    )
     p.add_argument("--bus", default="virtual", help="bus spec (virtual[:ch], socketcan:vcan0, ...)")
     p.add_argument(
-        "--firmware",
-        default="reference",
-        metavar="SPEC",
-        help="reference (default), faulty:KIND, python:module:factory or sil:PATH",
+        "--firmware", default="reference", metavar="SPEC", help=_firmware_help(external=False)
     )
     p.add_argument("--device", default=None, help="device YAML (default: the reference machine)")
     p.add_argument("--patient", default=None, help="patient file or shipped patient name")
@@ -331,23 +489,99 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _split_global(argv: list[str]) -> tuple[list[str], list[str]]:
+    """``-v can-budget --dbc x`` -> (["-v"], ["can-budget", "--dbc", "x"])."""
+    i = 0
+    while i < len(argv) and argv[i] in ("-v", "--verbose"):
+        i += 1
+    return argv[:i], argv[i:]
+
+
+#: the console's logging handler (quiet unless -v; ``bench run`` sends the details to bench.log)
+_console: logging.Handler | None = None
+
+
+def _setup_logging(verbose: bool) -> None:
+    global _console
+    root = logging.getLogger()
+    if _console is not None:
+        root.removeHandler(_console)
+    _console = logging.StreamHandler(sys.stderr)
+    _console.setFormatter(logging.Formatter("%(levelname)s:%(name)s:%(message)s"))
+    # without -v the console shows no log records: every outcome is said in the command's own
+    # words (a verdict line, a one-line error); bench run keeps the records in DIR/bench.log
+    _console.setLevel(logging.DEBUG if verbose else logging.CRITICAL + 1)
+    root.addHandler(_console)
+    root.setLevel(logging.DEBUG if verbose else logging.INFO)
+
+
+class _RunLog(logging.FileHandler):
+    """``DIR/bench.log``, counting the warnings it holds."""
+
+    def __init__(self, path: Path, level: int) -> None:
+        super().__init__(path, mode="w", encoding="utf-8")
+        self.path = path
+        self.warnings = 0
+        self.setLevel(level)
+        self.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if record.levelno >= logging.WARNING:
+            self.warnings += 1
+        super().emit(record)
+
+
+@contextlib.contextmanager
+def run_log(directory: Path, verbose: bool) -> Iterator[_RunLog]:
+    """The bench's log records of one run in ``DIR/bench.log`` (warnings, tracebacks)."""
+    try:
+        handler = _RunLog(directory / RUN_LOG, logging.DEBUG if verbose else logging.INFO)
+    except OSError as exc:
+        raise InputError(f"--report {directory}: cannot write {RUN_LOG}: {exc.strerror}") from None
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        yield handler
+    finally:
+        root.removeHandler(handler)
+        handler.close()
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if argv and argv[0] in PASSTHROUGH:
-        rc: int = importlib.import_module(PASSTHROUGH[argv[0]][0]).main(argv[1:])
-        return rc
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING)
+    glob, rest = _split_global(list(argv))
+    verbose = bool(glob)
+    _setup_logging(verbose)
     try:
+        if rest and rest[0] in PASSTHROUGH:
+            rc: int = importlib.import_module(PASSTHROUGH[rest[0]][0]).main(rest[1:])
+            return rc
+        parser = build_parser()
+        args = parser.parse_args(argv)
         rc = args.func(args)
         return rc
     except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_INVALID
     except BenchError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_FAILED
+    except Exception as exc:  # a bug of the bench: one line here, the traceback with -v
+        if verbose:
+            raise
+        print(
+            f"error: the bench failed: {type(exc).__name__}: {_one_line(exc)} "
+            "(bench -v ... shows the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cache
@@ -22,9 +23,63 @@ import jsonschema
 import yaml
 from referencing import Registry, Resource
 
+from bench import limits
 from bench.errors import InputError
 
 KeyPath = tuple[str | int, ...]
+
+#: YAML 1.1 needs a dot in a float (``1e9`` is a string there); people write ``1e9`` for a number
+_EXP_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$")
+
+
+class _TooMuch(yaml.YAMLError):
+    """A document over one of :mod:`bench.limits`' bounds (raised while composing)."""
+
+    def __init__(self, message: str, line: int | None) -> None:
+        super().__init__(message)
+        self.message, self.line = message, line
+
+
+class BenchLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with the bench's bounds: nesting depth and aliases while composing,
+    and ``1e9``-style floats read as numbers."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+        self._aliases = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > limits.MAX_ALIASES:
+                line = self.peek_event().start_mark.line + 1
+                raise _TooMuch(f"more than {limits.MAX_ALIASES} YAML aliases (*name)", line)
+            return super().compose_node(parent, index)
+        self._depth += 1
+        try:
+            if self._depth > limits.MAX_DEPTH:
+                line = self.peek_event().start_mark.line + 1
+                raise _TooMuch(f"nested deeper than {limits.MAX_DEPTH} levels", line)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+BenchLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXP_FLOAT, list("-+0123456789."))
+
+
+def yaml_value(text: str) -> Any:
+    """One value written on the command line (``-p speed=1e-1``), read as the files are."""
+    loader: BenchLoader | None = None
+    try:
+        loader = BenchLoader(text)
+        return loader.get_single_data()
+    except yaml.YAMLError as exc:
+        raise InputError(f"cannot read {text!r} as a value: {' '.join(str(exc).split())}") from None
+    finally:
+        if loader is not None:
+            loader.dispose()
 
 
 @dataclass
@@ -63,31 +118,58 @@ def load_yaml(path: str | Path, cls: type[InputError] = InputError) -> Document:
     """Load one YAML document, keeping line numbers; errors name the file and line."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        if p.is_dir():
+            raise cls("is a directory, not a YAML file", path=str(p))
+        size = p.stat().st_size
+        if size > limits.MAX_FILE_BYTES:
+            raise cls(
+                f"file of {size} bytes is over the limit of {limits.MAX_FILE_BYTES} bytes",
+                path=str(p),
+            )
+        raw = p.read_bytes()
     except FileNotFoundError:
         raise cls("file not found", path=str(p)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise cls(f"cannot read file: {exc}", path=str(p)) from None
+    except OSError as exc:
+        raise cls(f"cannot read file: {exc.strerror or exc}", path=str(p)) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise cls(f"not UTF-8 text (byte 0x{raw[exc.start]:02x})", path=str(p), line=line) from None
     return parse_yaml(text, str(p), cls)
 
 
 def parse_yaml(text: str, path: str, cls: type[InputError] = InputError) -> Document:
-    loader = yaml.SafeLoader(text)
+    if len(text) > limits.MAX_FILE_BYTES:
+        raise cls(
+            f"text of {len(text)} characters is over the limit of {limits.MAX_FILE_BYTES}", path
+        )
+    loader: BenchLoader | None = None
     try:
+        loader = BenchLoader(text)
         node = loader.get_single_node()
         doc = Document(path, None)
         if node is not None:
-            doc.data = _build(node, loader, (), doc.lines, path, cls)
+            doc.data = _build(node, loader, (), doc.lines, path, cls, [0])
         return doc
+    except _TooMuch as exc:
+        raise cls(exc.message, path=path, line=exc.line) from None
+    except yaml.reader.ReaderError as exc:
+        line = text[: exc.position or 0].count("\n") + 1
+        what = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        raise cls(f"character {what} is not allowed in YAML", path=path, line=line) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
-        line = mark.line + 1 if mark is not None else None
+        where = mark.line + 1 if mark is not None else None
         problem = exc.problem or exc.context or "malformed YAML"
-        raise cls(f"malformed YAML: {problem}", path=path, line=line) from None
+        raise cls(f"malformed YAML: {problem}", path=path, line=where) from None
     except yaml.YAMLError as exc:
+        raise cls(f"malformed YAML: {' '.join(str(exc).split())}", path=path) from None
+    except (ValueError, OverflowError) as exc:  # a scalar a constructor cannot make (a date)
         raise cls(f"malformed YAML: {exc}", path=path) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _build(
@@ -97,8 +179,15 @@ def _build(
     lines: dict[KeyPath, int],
     path: str,
     cls: type[InputError],
+    count: list[int],
 ) -> Any:
-    lines.setdefault(kp, node.start_mark.line + 1)
+    line = node.start_mark.line + 1
+    count[0] += 1
+    if count[0] > limits.MAX_NODES:
+        raise cls(f"more than {limits.MAX_NODES} values (aliases expanded)", path, line)
+    if len(kp) > limits.MAX_DEPTH:
+        raise cls(f"nested deeper than {limits.MAX_DEPTH} levels (aliases expanded)", path, line)
+    lines.setdefault(kp, line)
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Any] = {}
         for knode, vnode in node.value:
@@ -111,10 +200,12 @@ def _build(
             if key in out:
                 raise cls(f"duplicate key '{key}'", path, knode.start_mark.line + 1, dotted(child))
             lines[child] = knode.start_mark.line + 1
-            out[key] = _build(vnode, loader, child, lines, path, cls)
+            out[key] = _build(vnode, loader, child, lines, path, cls, count)
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [_build(v, loader, (*kp, i), lines, path, cls) for i, v in enumerate(node.value)]
+        return [
+            _build(v, loader, (*kp, i), lines, path, cls, count) for i, v in enumerate(node.value)
+        ]
     return loader.construct_object(node, deep=True)
 
 

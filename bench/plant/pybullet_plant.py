@@ -19,12 +19,12 @@ from types import TracebackType
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 
 from bench.device import load_device
 from bench.device.model import PATIENT_MODELS, Device
 from bench.errors import PlantError
 from bench.plant import api
+from bench.plant._pybullet import pb
 from bench.plant.api import AxisReading, DriveFault, ForceReading
 from bench.plant.drives import (
     FAULT_OF_CODE,

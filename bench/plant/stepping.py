@@ -13,8 +13,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 
+from bench.plant._pybullet import pb
 from bench.plant.drives import DriveBank, Stepper
 from bench.plant.params import CombinedStop, JointStop
 from bench.plant.person import PersonLoop

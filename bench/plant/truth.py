@@ -11,8 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import pybullet as pb
-
+from bench.plant._pybullet import pb
 from bench.plant.layout import Layout
 from bench.plant.person import RangeModel
 from bench.plant.world import World, link_state

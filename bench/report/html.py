@@ -312,11 +312,9 @@ def ordered_checks(result: ScenarioResult) -> list[tuple[int, CheckResult]]:
 
 
 def status(r: ScenarioResult) -> str:
-    if r.ended is Ending.INTERRUPTED:
-        return "INTERRUPTED"
-    if r.ended is Ending.ERROR:
-        return "ERROR"
-    return "PASS" if r.passed else "FAIL"
+    from bench.report.show import status_word
+
+    return status_word(r)
 
 
 def _fmt(v: Any, spec: str = ".6g") -> str:
@@ -369,10 +367,8 @@ def scenario_section(
 ) -> str:
     """The HTML section of one scenario (record and log read from the directory when not
     given)."""
-    from bench.report.writer import slug
-
     d = Path(directory)
-    base = slug(result.name)
+    base = result.file_stem
     if record is None and not record_error:
         record, record_error = load_record(d, base)
     if scan is None:
@@ -738,11 +734,11 @@ body{font-family:system-ui,sans-serif;margin:1em 2em;color:#222;max-width:1400px
 table{border-collapse:collapse;margin:.5em 0;font-size:13px}
 th,td{border:1px solid #ccc;padding:2px 6px;text-align:left;vertical-align:top}
 th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}
-tr.fail td,tr.error td,tr.interrupted td,tr.bad td{background:#fde0dd}
+tr.fail td,tr.error td,tr.interrupted td,tr.bad td,tr.pending td,tr.unknown td{background:#fde0dd}
 tr.pass td:nth-child(2){color:#1a7f37}tr.fail td:nth-child(2){color:#b00;font-weight:bold}
 .badge{padding:1px 8px;border-radius:4px;color:#fff;font-size:14px}
 .badge.pass{background:#1a7f37}.badge.fail,.badge.error{background:#b00}
-.badge.interrupted{background:#a60}
+.badge.interrupted,.badge.pending,.badge.unknown{background:#a60}
 .where,.desc{color:#555;margin:.2em 0}.error{color:#b00;font-weight:bold}
 .plots img{max-width:100%;margin:4px;border:1px solid #eee}
 img.video{max-width:100%;border:1px solid #888}
@@ -829,9 +825,7 @@ def write_index(directory: str | Path) -> Path:
 
 def find_videos(directory: Path, result: ScenarioResult) -> list[Clip]:
     """The replays beside the page for ``result`` (see :func:`bench.report.video.clip_name`)."""
-    from bench.report.writer import slug
-
-    base = slug(result.name)
+    base = result.file_stem
     out = []
     for p in sorted(directory.glob(f"{base}_replay_*.gif")):
         v = parse_clip_name(base, p.name)

@@ -4,10 +4,16 @@ Layout::
 
     {"format": "crawl-bench-report", "version": 1, "started_utc": ..., "updated_utc": ...,
      "finished": false,             # true once the run closed normally
-     "summary": {"scenarios": 3, "passed": 2, "failed": 1, "interrupted": 0, "errors": 0},
+     "summary": {"scenarios": 3, "passed": 2, "failed": 1, "interrupted": 0, "errors": 0,
+                 "not_applicable": 0, "pending": 0},
      "meta": {...},                 # what the runner wants to record (bench version, argv, ...)
      "scenarios": [{"name", "passed", "ended", "error", "checks": [...], "sim_time_s",
-                    "wall_time_s", "frames", "bus_load_pct", "seed", "plots", ...}, ...]}
+                    "wall_time_s", "frames", "bus_load_pct", "seed", "plots",
+                    "files": {"stem", "log", "record": [npz, json]}, ...}, ...]}
+
+Every scenario of the run is listed from the start with ``"ended": "pending"``, so a run killed
+outright (SIGKILL) still shows what it never ran. ``files`` maps the scenario's id to its files
+in the directory (the names are :func:`bench.report.files.file_stem` of the id).
 """
 
 from __future__ import annotations
@@ -40,6 +46,7 @@ def summary(results: Sequence[ScenarioResult]) -> dict[str, int]:
         "interrupted": sum(r.ended is Ending.INTERRUPTED for r in results),
         "errors": sum(r.ended is Ending.ERROR for r in results),
         "not_applicable": sum(r.ended is Ending.NOT_APPLICABLE for r in results),
+        "pending": sum(r.ended is Ending.PENDING for r in results),
     }
 
 
@@ -50,7 +57,10 @@ def report_dict(
     finished: bool = False,
     meta: Mapping[str, Any] | None = None,
     plots: Mapping[str, Sequence[str]] | None = None,
+    pending: Sequence[ScenarioResult] = (),
 ) -> dict[str, Any]:
+    """``pending``: the scenarios not run yet, listed after ``results``."""
+    results = [*results, *pending]
     entries = []
     for r in results:
         d = r.to_dict()
@@ -76,9 +86,12 @@ def write_report_json(
     finished: bool = False,
     meta: Mapping[str, Any] | None = None,
     plots: Mapping[str, Sequence[str]] | None = None,
+    pending: Sequence[ScenarioResult] = (),
 ) -> Path:
     """Write (atomically: temp file + ``os.replace``) the report of ``results`` so far."""
-    data = report_dict(results, started_utc=started_utc, finished=finished, meta=meta, plots=plots)
+    data = report_dict(
+        results, started_utc=started_utc, finished=finished, meta=meta, plots=plots, pending=pending
+    )
     return atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 

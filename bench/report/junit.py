@@ -1,7 +1,9 @@
 """``junit.xml``: a testsuite per scenario and a testcase per check, for CI dashboards.
 
 A failed check's ``<failure message=...>`` names the check, the scenario file and the YAML line
-that asked for it; a run that did not complete gets a ``run`` testcase with an ``<error>``.
+that asked for it; a run that did not complete (an error, an interruption, a scenario never
+run because the run was stopped) gets a ``run`` testcase with an ``<error>``, so a cancelled job
+never reads as green.
 """
 
 from __future__ import annotations
@@ -61,17 +63,22 @@ def junit_element(results: Sequence[ScenarioResult], name: str = "crawl-bench") 
             tests += 1
             skipped += 1
             ET.SubElement(case, "skipped", message=f"not applicable: {r.error}")
-        elif r.ended is not Ending.COMPLETED:
+        elif r.ended is not Ending.COMPLETED or not r.verdict_known:
             case = _case(suite, r, "run", r.line)
             tests += 1
             errors += 1
+            what = r.error
+            if r.ended is Ending.PENDING:
+                what = r.error or "not run: the run stopped before it"
+            elif not r.verdict_known:
+                what = "no verdict in the report"
             e = ET.SubElement(
                 case,
                 "error",
-                message=f"run {r.ended.value} at {_where(r, r.line)}: {r.error}".rstrip(": "),
+                message=f"run {r.ended.value} at {_where(r, r.line)}: {what}".rstrip(": "),
                 type=r.ended.value,
             )
-            e.text = r.error
+            e.text = what
         elif not r.checks:
             _case(suite, r, "run", r.line)
             tests += 1

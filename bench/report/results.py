@@ -27,6 +27,7 @@ class Ending(str, enum.Enum):
     INTERRUPTED = "interrupted"  # stopped from outside (Ctrl-C, a runner timeout)
     ERROR = "error"  # the bench itself failed (plant, bus, firmware crash)
     NOT_APPLICABLE = "not_applicable"  # the firmware lacks a feature the scenario needs
+    PENDING = "pending"  # not run: listed when the run started, never reached (or killed)
 
 
 @dataclass(frozen=True)
@@ -115,6 +116,24 @@ class ScenarioResult:
     line: int | None = None  # the scenario's ``name:`` line
     description: str = ""
     params: Mapping[str, Any] = field(default_factory=dict)
+    #: the stem of the scenario's files in the report directory (``STEM.log``, ``STEM.npz``,
+    #: ``STEM_joints.png``); empty: :func:`bench.report.files.file_stem` of the name
+    stem: str = ""
+    #: False when a report read back gave no verdict (or one its checks contradict)
+    verdict_known: bool = True
+
+    @property
+    def file_stem(self) -> str:
+        from bench.report.files import file_stem
+
+        return self.stem or file_stem(self.name)
+
+    def files(self) -> dict[str, Any]:
+        """The scenario's files in the report directory, by what they are."""
+        from bench.report.files import LOG_SUFFIX
+
+        st = self.file_stem
+        return {"stem": st, "log": st + LOG_SUFFIX, "record": [st + ".npz", st + ".json"]}
 
     @classmethod
     def of(cls, scenario: Any, **fields: Any) -> ScenarioResult:
@@ -133,7 +152,11 @@ class ScenarioResult:
 
     @property
     def passed(self) -> bool:
-        return self.ended is Ending.COMPLETED and all(c.passed for c in self.checks)
+        return (
+            self.verdict_known
+            and self.ended is Ending.COMPLETED
+            and all(c.passed for c in self.checks)
+        )
 
     @property
     def failed_checks(self) -> tuple[CheckResult, ...]:
@@ -155,11 +178,21 @@ class ScenarioResult:
             "frames": self.frames,
             "bus_load_pct": _num(self.bus_load_pct),
             "seed": self.seed,
+            "files": self.files(),
         }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> ScenarioResult:
-        return cls(
+        """Read back :meth:`to_dict`; an entry whose ``passed`` is missing, not a boolean or
+        not what its checks and ending say has no known verdict (it never reads as passed)."""
+        files = d.get("files")
+        if isinstance(files, Mapping) and isinstance(files.get("stem"), str):
+            stem = _safe_stem(files["stem"])
+        else:  # a report written before the files were mapped: the old slug names
+            from bench.report.writer import slug
+
+            stem = slug(str(d["name"]))
+        r = cls(
             name=str(d["name"]),
             checks=tuple(CheckResult.from_dict(c) for c in d.get("checks", [])),
             sim_time_s=float(d.get("sim_time_s") or 0.0),
@@ -173,7 +206,21 @@ class ScenarioResult:
             line=d.get("line"),
             description=str(d.get("description", "")),
             params=dict(d.get("params") or {}),
+            stem=stem,
         )
+        given = d.get("passed")
+        if not isinstance(given, bool) or given != r.passed or "ended" not in d:
+            import dataclasses
+
+            r = dataclasses.replace(r, verdict_known=False)
+        return r
+
+
+def _safe_stem(stem: str) -> str:
+    """A stem read from a report names a file in the report directory, never a path."""
+    if not stem or "/" in stem or "\\" in stem or stem.strip(".") == "":
+        raise ValueError(f"bad file stem {stem!r}")
+    return stem
 
 
 @dataclass(frozen=True)

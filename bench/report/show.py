@@ -14,7 +14,12 @@ def _fmt(v: float | None, spec: str) -> str:
     return "-" if v is None else format(v, spec)
 
 
-def _status(r: ScenarioResult) -> str:
+def status_word(r: ScenarioResult) -> str:
+    """PASS only for a completed run whose every check passed and whose verdict is known."""
+    if not r.verdict_known:
+        return "UNKNOWN"
+    if r.ended is Ending.PENDING:
+        return "PENDING"
     if r.ended is Ending.INTERRUPTED:
         return "INTERRUPTED"
     if r.ended is Ending.ERROR:
@@ -22,6 +27,9 @@ def _status(r: ScenarioResult) -> str:
     if r.ended is Ending.NOT_APPLICABLE:
         return "N/A"
     return "PASS" if r.passed else "FAIL"
+
+
+_status = status_word
 
 
 def format_table(report: Report) -> str:
@@ -58,7 +66,11 @@ def format_table(report: Report) -> str:
         for c in r.failed_checks:
             where = f"{r.path}:{c.line}" if r.path and c.line is not None else r.path
             details.append(f"  FAIL {r.name} {c.describe()}" + (f"  ({where})" if where else ""))
-        if r.ended is not Ending.COMPLETED:
+        if not r.verdict_known:
+            details.append(f"  UNKNOWN {r.name}: the report gives no verdict for it")
+        elif r.ended is Ending.PENDING:
+            details.append(f"  PENDING {r.name}: not run (the run stopped before it)")
+        elif r.ended is not Ending.COMPLETED:
             details.append(f"  {_status(r)} {r.name}: {r.error or r.ended.value}")
     s = sum(r.passed for r in report.results)
     na = sum(r.ended is Ending.NOT_APPLICABLE for r in report.results)
@@ -68,8 +80,10 @@ def format_table(report: Report) -> str:
     return "\n".join([*lines, *(["", *details] if details else []), "", total])
 
 
-def exit_code(results: Sequence[ScenarioResult]) -> int:
-    """0 when every applicable scenario passed (and one did), 1 otherwise (a failed check, an
-    error, an interruption); a scenario the firmware cannot run is counted apart."""
-    run = [r for r in results if r.ended is not Ending.NOT_APPLICABLE]
-    return EXIT_OK if run and all(r.passed for r in run) else EXIT_FAILED
+def exit_code(results: Sequence[ScenarioResult], finished: bool = True) -> int:
+    """0 when the run finished and every applicable scenario passed (and one did), 1 otherwise
+    (a failed check, an error, an interruption, a scenario not run, an unknown verdict, a run
+    that never finished); a scenario the firmware cannot run is counted apart."""
+    run = [r for r in results if r.ended is not Ending.NOT_APPLICABLE or not r.verdict_known]
+    ok = finished and run and all(r.passed for r in run)
+    return EXIT_OK if ok else EXIT_FAILED

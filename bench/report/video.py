@@ -137,9 +137,8 @@ class Replay:
         options: VideoOptions | None = None,
         state_name: Any = None,
     ) -> None:
-        import pybullet as pb
-
         from bench.device import assets_dir, load_device
+        from bench.plant._pybullet import pb
 
         self.pb = pb
         self.record = record
@@ -571,14 +570,12 @@ def render_clips(
     state_name: Any = None,
 ) -> list[Clip]:
     """Render the clips ``mode`` asks for into ``directory``; returns what was written."""
-    from bench.report.writer import slug
-
     opt = options or VideoOptions()
     windows = clip_windows(result, record, mode, opt)
     if not windows:
         return []
     d = Path(directory)
-    base = base or slug(result.name)
+    base = base or result.file_stem
     clips: list[Clip] = []
     with Replay(record, setup=setup, options=opt, state_name=state_name) as replay:
         for checks, t0, t1 in windows:

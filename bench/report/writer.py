@@ -24,6 +24,9 @@ from bench.report.results import ScenarioResult, Timeseries
 
 log = logging.getLogger(__name__)
 
+#: the error text of a scenario listed but not run
+PENDING_TEXT = "not run (the run had not reached it when the report was last written)"
+
 
 def slug(name: str) -> str:
     """A file-name-safe form of a scenario id: ``a[b=1-c=x]`` -> ``a_b=1-c=x``."""
@@ -55,6 +58,8 @@ class ReportWriter:
         self.video = video
         self.video_options = video_options
         self.results: list[ScenarioResult] = []
+        #: scenarios listed by :meth:`plan` and not added yet, in order
+        self.pending: dict[str, ScenarioResult] = {}
         self.plots: dict[str, list[str]] = {}
         self.videos: dict[str, list[Any]] = {}
         self._sections: list[str] = []
@@ -76,6 +81,17 @@ class ReportWriter:
 
         return self.directory / INDEX_HTML
 
+    def plan(self, scenarios: Any) -> None:
+        """List every scenario of the run as pending (not run) before the first one runs, so a
+        run killed outright still shows what it never ran."""
+        from bench.report.results import Ending
+
+        for s in scenarios:
+            r = ScenarioResult.of(s, ended=Ending.PENDING, error=PENDING_TEXT)
+            if r.name not in self.pending:
+                self.pending[r.name] = r
+        self._flush()
+
     def add(
         self, result: ScenarioResult, series: Timeseries | None = None, record: Any = None
     ) -> None:
@@ -87,7 +103,7 @@ class ReportWriter:
         """
         if any(r.name == result.name for r in self.results):
             raise ValueError(f"scenario '{result.name}' is already in the report")
-        base = slug(result.name)
+        base = result.file_stem
         record_error = ""
         if record is None and (self.html_enabled or self.video != "none" or self.plots_enabled):
             from bench.report.html import load_record
@@ -99,6 +115,7 @@ class ReportWriter:
         if record is not None and self.plots_enabled:
             files += self._record_plots(result, record)
         self.results.append(result)
+        self.pending.pop(result.name, None)
         self.plots[result.name] = files
         scan = None
         if self.html_enabled or self.video != "none":
@@ -127,7 +144,7 @@ class ReportWriter:
     def _plot(self, result: ScenarioResult, series: Timeseries) -> list[str]:
         from bench.report.plots import plot_handle_path, plot_joints
 
-        base = slug(result.name)
+        base = result.file_stem
         files = []
         joints = plot_joints(self.directory / f"{base}_joints.png", series, result.name)
         files.append(joints.name)
@@ -145,7 +162,7 @@ class ReportWriter:
 
         try:
             return [
-                p.name for p in record_plots(self.directory, slug(result.name), record, result.name)
+                p.name for p in record_plots(self.directory, result.file_stem, record, result.name)
             ]
         except Exception:  # a plot must not cost the report
             log.exception("%s: could not draw the record's plots", result.name)
@@ -184,13 +201,14 @@ class ReportWriter:
             finished=self.finished,
             meta=self.meta,
             plots=self.plots,
+            pending=list(self.pending.values()),
         )
-        write_junit(self.junit_path, self.results)
+        write_junit(self.junit_path, [*self.results, *self.pending.values()])
         if self.html_enabled:
             from bench.report.html import page
 
             text = page(
-                self.results,
+                [*self.results, *self.pending.values()],
                 self._sections,
                 finished=self.finished,
                 started_utc=self.started_utc,

@@ -24,6 +24,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from bench import limits
 from bench.device import assets_dir, load_device, patient_files
 from bench.device.model import Device
 from bench.errors import DeviceError, ScenarioError
@@ -104,15 +105,21 @@ class Validation:
 
 
 def validate_paths(
-    paths: Iterable[str | Path], overrides: Mapping[str, Any] | None = None
+    paths: Iterable[str | Path],
+    overrides: Mapping[str, Any] | None = None,
+    *,
+    max_sim_s: float | None = None,
 ) -> Validation:
-    """Load every scenario under ``paths``; ids must be unique across them."""
+    """Load every scenario under ``paths``; ids must be unique across them.
+
+    ``max_sim_s``: the longest ``timeout_s`` allowed (default :data:`bench.limits.MAX_SIM_S`).
+    """
     files, errors = find_scenarios(paths)
     result = Validation(files=files, errors=errors)
     seen: dict[str, Scenario] = {}
     for f in files:
         try:
-            variants = load_scenario(f, overrides)
+            variants = load_scenario(f, overrides, max_sim_s=max_sim_s)
         except ScenarioError as exc:
             result.errors.append(exc)
             continue
@@ -137,10 +144,16 @@ def validate_paths(
 # -- loading one file ---------------------------------------------------------------------------
 
 
-def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) -> list[Scenario]:
+def load_scenario(
+    path: str | Path,
+    overrides: Mapping[str, Any] | None = None,
+    *,
+    max_sim_s: float | None = None,
+) -> list[Scenario]:
     """Every scenario of one file: one per combination of its ``parametrize`` lists.
 
-    ``overrides`` replace ``params`` values or pin ``parametrize`` axes (command-line ``-p``).
+    ``overrides`` replace ``params`` values or pin ``parametrize`` axes (command-line ``-p``);
+    ``max_sim_s`` bounds ``timeout_s`` (default :data:`bench.limits.MAX_SIM_S`).
     """
     try:
         doc = load_yaml(path, ScenarioYamlError)
@@ -156,7 +169,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
         vdoc = Document(doc.path, variant.data, doc.lines)
         try:
             validate(vdoc, schema, ScenarioSchemaError)
-            out.append(_Builder(vdoc, variant).build())
+            out.append(_Builder(vdoc, variant, max_sim_s).build())
         except ScenarioError as exc:
             raise _from_source(doc, variant, exc) from None
     log.debug("loaded %s: %d scenario(s)", doc.path, len(out))
@@ -195,7 +208,8 @@ class _Builder:
     It is the :class:`bench.scenario.steps.ParseContext` the step and check kinds parse with.
     """
 
-    def __init__(self, doc: Document, variant: Variant) -> None:
+    def __init__(self, doc: Document, variant: Variant, max_sim_s: float | None = None) -> None:
+        self.max_sim_s = limits.MAX_SIM_S if max_sim_s is None else max_sim_s
         self.doc = doc
         self.variant = variant
         self.data: dict[str, Any] = doc.data
@@ -215,6 +229,13 @@ class _Builder:
         name = str(d["name"])
         if not NAME_RE.match(name):
             raise self.err(f"name '{name}' may use only letters, digits, '_', '-' and '.'", "name")
+        if not name.strip("."):
+            raise self.err(f"name '{name}' is only dots: give it a letter or a digit", "name")
+        if len(name) > limits.MAX_NAME_CHARS:
+            raise self.err(
+                f"name of {len(name)} characters is over the limit of {limits.MAX_NAME_CHARS}",
+                "name",
+            )
         device_path, patient, device = self._device()
         self.device = device
         self.binding_path, self.binding = self._binding()
@@ -227,6 +248,12 @@ class _Builder:
         if problem:
             raise self.err(problem, "firmware")
         timeout_s = float(d.get("timeout_s", DEFAULT_TIMEOUT_S))
+        if timeout_s > self.max_sim_s:
+            raise self.err(
+                f"{timeout_s:g} s is over the limit of {self.max_sim_s:g} s of simulated time "
+                "per scenario (bench run --max-sim-s S raises it)",
+                "timeout_s",
+            )
         built = tuple(self._step(i, item) for i, item in enumerate(d["steps"]))
         skip = tuple(str(x) for x in d.get("skip_conformance") or ())
         checks = self._checks(d.get("checks") or [], built, skip)

@@ -18,6 +18,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from bench import limits
 from bench.scenario.errors import ScenarioParamError
 from bench.yamlio import Document, KeyPath, dotted
 
@@ -118,6 +119,17 @@ def expand(doc: Document, overrides: Mapping[str, Any] | None = None) -> list[Va
             choices.append([(None, pinned[name])])
         else:
             choices.append(list(enumerate(grid[name])))
+    count = 1
+    for c in choices:
+        count *= len(c)
+    if count > limits.MAX_COMBINATIONS:
+        sizes = " x ".join(str(len(c)) for c in choices)
+        raise doc.error(
+            f"{sizes} = {count} combinations, over the limit of {limits.MAX_COMBINATIONS} per "
+            "file (split the file, or pin an axis with -p NAME=VALUE)",
+            ("parametrize",),
+            ScenarioParamError,
+        )
     variants: list[Variant] = []
     for combo in itertools.product(*choices):
         values = dict(params)

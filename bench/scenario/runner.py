@@ -15,10 +15,13 @@ saved record stay on disk.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,6 +34,7 @@ from bench.errors import BenchError, BenchTimeout
 from bench.firmware import FirmwareDied
 from bench.plant.api import SIDES
 from bench.protocol import Command, FaultCode, Reject, State
+from bench.report.files import file_stem
 from bench.report.results import CheckResult, Ending, ScenarioResult, Timeseries
 from bench.report.writer import slug
 from bench.rig import BenchRig, unique_virtual_channel
@@ -69,6 +73,31 @@ class RunOutput:
     files: list[Path] = field(default_factory=list)
 
 
+class Terminated(KeyboardInterrupt):
+    """A SIGTERM (what CI sends to cancel a job) during a scenario's steps: handled as Ctrl-C."""
+
+    def __init__(self, signal_name: str = "SIGTERM") -> None:
+        super().__init__(signal_name)
+        self.signal_name = signal_name
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt(enabled: bool = True) -> Iterator[None]:
+    """While inside, SIGTERM raises :class:`Terminated` (main thread only; else nothing)."""
+    if not enabled or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def _raise(signum: int, frame: Any) -> None:
+        raise Terminated(signal.Signals(signum).name)
+
+    previous = signal.signal(signal.SIGTERM, _raise)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 class StepFailed(BenchError):
     """A wait or expect step did not hold; the remaining steps are skipped."""
 
@@ -96,14 +125,22 @@ class ScenarioRun:
         report_dir: str | Path | None = None,
         progress: Callable[[float, float], None] | None = None,
         gui: bool = False,
+        binding: str | Path | None = None,
+        sigterm: bool = False,
     ) -> None:
+        """``binding`` replaces the scenario's binding file; with ``sigterm`` a SIGTERM during
+        the steps ends the run as a Ctrl-C does (interrupted, the record and log kept)."""
         self.s = scenario
         self.gui = gui
+        self.binding_path = Path(binding) if binding is not None else scenario.binding_path
+        self.sigterm = sigterm
         self.firmware = firmware or scenario.firmware
         self.clock = clock or scenario.clock
         self.seed = scenario.seed if seed is None else seed
         spec = bus or scenario.bus
-        self.bus = unique_virtual_channel(slug(scenario.full_id)) if spec == "virtual" else spec
+        self.bus = (
+            unique_virtual_channel(slug(scenario.full_id)[:40]) if spec == "virtual" else spec
+        )
         self.report_dir = Path(report_dir) if report_dir is not None else None
         self.progress = progress
         self.checks: list[CheckResult] = []
@@ -133,33 +170,22 @@ class ScenarioRun:
         log_path = None
         if self.report_dir is not None:
             self.report_dir.mkdir(parents=True, exist_ok=True)
-            log_path = self.report_dir / f"{slug(self.s.full_id)}{LOG_SUFFIX}"
-        rig = None
+            log_path = self.report_dir / f"{file_stem(self.s.full_id)}{LOG_SUFFIX}"
         try:
-            rig = BenchRig(
-                self.s.device,
-                bus=self.bus,
-                firmware=self.firmware,
-                clock=self.clock,
-                seed=self.seed,
-                log_path=log_path,
-                gui=self.gui,
-                binding=self._binding(),
-            )
-            self._rig = rig
-            missing = [f for f in self.s.requires if f not in rig.firmware.features]
-            if missing:
-                return self._not_applicable(missing, wall0, rig)
-            self._instrument(rig)
-            self._steps(rig)
+            with sigterm_as_interrupt(self.sigterm):
+                not_applicable = self._compose_and_step(log_path, wall0)
+            if not_applicable is not None:
+                return not_applicable
         except StepFailed as exc:
             log.info("%s: %s", self.s.full_id, exc)
         except FirmwareDied as exc:  # a crash, a hang, an exit: a failure that names its cause
             ended, error = Ending.ERROR, f"firmware died: {exc.reason}"
-            self._fail_run("firmware", error, rig)
+            self._fail_run("firmware", error, self._rig)
         except FirmwareSilent as exc:
             ended, error = Ending.ERROR, str(exc)
-            self._fail_run("firmware.alive", error, rig)
+            self._fail_run("firmware.alive", error, self._rig)
+        except Terminated as exc:
+            ended, error = Ending.INTERRUPTED, f"interrupted ({exc.signal_name})"
         except KeyboardInterrupt:
             ended, error = Ending.INTERRUPTED, "interrupted (Ctrl-C)"
         except BenchTimeout as exc:
@@ -167,6 +193,7 @@ class ScenarioRun:
         except Exception as exc:  # the bench itself failed: say so, keep what was recorded
             log.exception("%s: run failed", self.s.full_id)
             ended, error = Ending.ERROR, f"{type(exc).__name__}: {exc}"
+        rig = self._rig
         record = series = None
         sim_s, frames = 0.0, 0
         load = None
@@ -187,7 +214,7 @@ class ScenarioRun:
         files: list[Path] = []
         if record is not None and self.report_dir is not None:
             try:
-                files.extend(record.save(self.report_dir / slug(self.s.full_id)))
+                files.extend(record.save(self.report_dir / file_stem(self.s.full_id)))
             except Exception:  # the record is a convenience; the report must still be written
                 log.exception("%s: could not save the run record", self.s.full_id)
         result = ScenarioResult.of(
@@ -203,12 +230,33 @@ class ScenarioRun:
         )
         return RunOutput(result, record, series, log_path, files)
 
+    def _compose_and_step(self, log_path: Path | None, wall0: float) -> RunOutput | None:
+        """Build the rig and run the steps (None), or the result of a scenario not applicable."""
+        rig = BenchRig(
+            self.s.device,
+            bus=self.bus,
+            firmware=self.firmware,
+            clock=self.clock,
+            seed=self.seed,
+            log_path=log_path,
+            gui=self.gui,
+            binding=self._binding(),
+        )
+        self._rig = rig
+        missing = [f for f in self.s.requires if f not in rig.firmware.features]
+        if missing:
+            self._rig = None
+            return self._not_applicable(missing, wall0, rig)
+        self._instrument(rig)
+        self._steps(rig)
+        return None
+
     def _binding(self) -> Any:
-        if self.s.binding_path is None:
+        if self.binding_path is None:
             return None
         from bench.canbus.binding import load_binding
 
-        return load_binding(self.s.binding_path)
+        return load_binding(self.binding_path)
 
     def _not_applicable(self, missing: list[str], wall0: float, rig: BenchRig) -> RunOutput:
         rig.close()
@@ -265,6 +313,9 @@ class ScenarioRun:
         load_ns = 1_000_000_000
         plant: Any = rig.plant
         setup_axes = [f"setup.{a}" for a in SETUP_AXES]
+        # a hard stop past the scenario's own bound (the steps check it between steps; boot
+        # counts inside it): no step may run the bench on without end
+        cap_s = self.s.timeout_s + BOOT_S + 1.0
 
         def observe(r: BenchRig) -> None:
             now_ns = r.clock.now_ns
@@ -293,6 +344,10 @@ class ScenarioRun:
             if now_ns % load_ns == 0:
                 b.bus_load_sample(t, 100.0 * r.meter.load(t))
             self._check_alive(t)
+            if t > cap_s:
+                raise BenchTimeout(
+                    f"scenario timeout_s {self.s.timeout_s:g} s: stopped at {t:.1f} s of bench time"
+                )
             if self.progress is not None:
                 self.progress(t, self.s.timeout_s)
 
