@@ -96,6 +96,12 @@ def _check_bus_spec(spec: str | None) -> None:
         problem = bus_spec_problem(spec)
         if problem:
             raise InputError(f"--bus: {problem}")
+        iface, _, channel = spec.strip().partition(":")
+        if iface == "socketcan" and not os.path.exists(f"/sys/class/net/{channel or 'vcan0'}"):
+            raise InputError(
+                f"--bus {spec}: no network interface '{channel or 'vcan0'}' on this machine "
+                "(bench vcan-up brings up vcan0)"
+            )
 
 
 def _report_dir(raw: str) -> Path:
@@ -203,8 +209,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"report: {writer.json_path}, {writer.junit_path}, {writer.html_path}")
     if log_counts is not None and log_counts.warnings:
         print(
-            f"bench log: {report_dir / RUN_LOG} ({log_counts.warnings} warning(s), e.g. frames "
-            "the bench rejected; the verdicts above already count them)"
+            f"details: {report_dir / RUN_LOG} ({log_counts.warnings} warning(s) of the bench's "
+            "nodes and firmware during the run)"
         )
     if interrupted:
         print(
@@ -293,7 +299,10 @@ def _cmd_show(args: argparse.Namespace) -> int:
         from bench.report.html import write_index
 
         print(f"page: {write_index(args.dir)}")
-    return exit_code(report.results)
+    rc = exit_code(report.results, finished=report.finished)
+    if rc and not report.finished:
+        print("bench show: the run did not finish (cancelled or still running)", file=sys.stderr)
+    return rc
 
 
 #: subcommands whose options are parsed by ``module.main(argv)`` (including their --help)
@@ -312,6 +321,7 @@ def _cmd_firmware(args: argparse.Namespace) -> int:
     from bench.firmware.api import run_on_wall_clock
 
     _check_firmware_spec(args.firmware)
+    _check_bus_spec(args.bus)
     if not is_lockstep(args.firmware):
         raise InputError(f"--firmware {args.firmware}: runs on its own; nothing to start here")
     if args.duration is not None and not (args.duration >= 0 and args.duration < float("inf")):

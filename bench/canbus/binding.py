@@ -8,7 +8,7 @@ speaks their protocol without a code change. ``assets/bindings/default.yaml`` bi
 
 Checks, each naming ``file:line``: the schema (keys, types, ``Message.Signal`` form), unknown
 roles (with the nearest valid one), missing required roles, unknown messages and signals,
-E2E signals that do not exist.
+E2E signals that do not exist, two roles bound to one signal.
 
 Enumerated values (drive commands and states, modes) keep the numeric codes of the shipped DBC's
 value tables; a DBC with other codes needs them translated outside the binding.
@@ -194,6 +194,7 @@ def _check_roles(
     doc: Document, codec: Codec, roles: Mapping[str, str]
 ) -> dict[str, tuple[str, str]]:
     out: dict[str, tuple[str, str]] = {}
+    taken: dict[tuple[str, str], str] = {}
     names = [m.name for m in codec.messages]
     for role, target in roles.items():
         kp = ("roles", role)
@@ -220,6 +221,14 @@ def _check_roles(
                 " not bound to a role",
                 kp,
             )
+        other = taken.get((msg, sig))
+        if other is not None:
+            raise doc.error(
+                f"'{target}' is already bound to role '{other}' (line {doc.line(('roles', other))})"
+                ": one signal carries one role",
+                kp,
+            )
+        taken[(msg, sig)] = role
         out[role] = (msg, sig)
     missing = [r for r, req in ROLES.items() if req and r not in out]
     if missing:

@@ -8,11 +8,15 @@ Messages without a cycle time are event-driven and listed apart (not in the tota
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
+from bench import limits
 from bench.canbus.codec import Codec
 from bench.canbus.load import DEFAULT_BITRATE, frame_bits
+from bench.errors import BenchError, InputError
 
 DEFAULT_LIMIT = 0.50
 
@@ -44,18 +48,80 @@ def total_load(codec: Codec, bitrate: int = DEFAULT_BITRATE) -> float:
     return sum(line.bits_per_s for line in budget(codec)) / bitrate
 
 
+def _bitrate(text: str) -> int:
+    try:
+        n = int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of bit/s") from None
+    if not 1_000 <= n <= 10_000_000:
+        raise argparse.ArgumentTypeError(f"{n} bit/s is outside 1000 .. 10000000")
+    return n
+
+
+def _percent(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(x) and 0 < x <= 100):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a percentage > 0 and <= 100")
+    return x
+
+
+def load_codec(path: str | None) -> Codec:
+    """The DBC to budget; a missing, oversized or unreadable file, or one with no cycle time
+    at all (a truncated file loses its attribute section), is an input error naming it."""
+    if path is not None:
+        p = Path(path)
+        if not p.is_file():
+            what = "is a directory" if p.is_dir() else "not found"
+            raise InputError(f"DBC file {what}", path=path)
+        size = p.stat().st_size
+        if size > limits.MAX_FILE_BYTES:
+            raise InputError(
+                f"DBC of {size} bytes is over the limit of {limits.MAX_FILE_BYTES}", path=path
+            )
+    try:
+        codec = Codec(path)
+    except InputError:
+        raise
+    except BenchError as exc:
+        text = " ".join(str(exc).split())
+        prefix = f"{path}: "
+        raise InputError(text[len(prefix) :] if text.startswith(prefix) else text, path) from None
+    if not codec.messages:
+        raise InputError("the DBC defines no message", path=str(codec.path))
+    if not any(m.cycle_s for m in codec.messages):
+        raise InputError(
+            "no message has a cycle time (GenMsgCycleTime): nothing to budget "
+            "(a truncated DBC loses its BA_ attribute lines)",
+            path=str(codec.path),
+        )
+    return codec
+
+
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="bench can-budget", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="bench can-budget",
+        description=__doc__.splitlines()[0],
+        epilog="exit codes: 0 within the limit, 1 over it, 2 invalid input",
+    )
     p.add_argument("--dbc", default=None, help="DBC file (default: assets/trainer.dbc)")
-    p.add_argument("--bitrate", type=int, default=DEFAULT_BITRATE, help="bit/s (default 1000000)")
+    p.add_argument(
+        "--bitrate", type=_bitrate, default=DEFAULT_BITRATE, help="bit/s (default 1000000)"
+    )
     p.add_argument(
         "--limit",
-        type=float,
+        type=_percent,
         default=DEFAULT_LIMIT * 100,
         help="maximum allowed load in percent (default 50)",
     )
     args = p.parse_args(argv)
-    codec = Codec(args.dbc)
+    try:
+        codec = load_codec(args.dbc)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     lines = budget(codec)
     print(f"bus-load budget of {codec.path}, protocol {'.'.join(map(str, codec.protocol_version))}")
     print(f"bitrate {args.bitrate} bit/s, worst-case bit stuffing, 11-bit ids\n")

@@ -187,7 +187,10 @@ class ScenarioResult:
         not what its checks and ending say has no known verdict (it never reads as passed)."""
         files = d.get("files")
         if isinstance(files, Mapping) and isinstance(files.get("stem"), str):
+            from bench.report.files import file_stem
+
             stem = _safe_stem(files["stem"])
+            stem = "" if stem == file_stem(str(d["name"])) else stem
         else:  # a report written before the files were mapped: the old slug names
             from bench.report.writer import slug
 

@@ -484,6 +484,17 @@ def bus_spec_problem(spec: str) -> str | None:
         if not re.fullmatch(r"wss?://[^\s/:]+:\d+(/\S*)?", rest):
             return f"bus spec '{spec}': expected remote:ws://HOST:PORT"
         return None
+    if iface != "socketcan":
+        import can
+
+        if iface not in can.VALID_INTERFACES:
+            known = sorted({*can.VALID_INTERFACES, "virtual", "socketcan", "remote"})
+            hint = difflib.get_close_matches(iface, known, n=1)
+            sugg = f"; did you mean '{hint[0]}'?" if hint else ""
+            return (
+                f"bus spec '{spec}': unknown interface '{iface}'{sugg} "
+                "(try virtual, socketcan:vcan0, remote:ws://HOST:PORT)"
+            )
     if not sep or not rest:
         return f"bus spec '{spec}': '{iface}' needs a channel, e.g. {iface}:CHANNEL[@BITRATE]"
     channel, at, rate = rest.rpartition("@") if "@" in rest else (rest, "", "")

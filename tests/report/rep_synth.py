@@ -99,11 +99,11 @@ def write_log(path: Path, bad_crc_at_s: float | None = FAIL_T_S) -> None:
 
 def report_dir(tmp: Path, *, video: str = "none", **record_kw: Any) -> tuple[Path, Any]:
     """A report directory with one failed scenario, written by the ReportWriter."""
-    from bench.report import ReportWriter, slug
+    from bench.report import ReportWriter
 
     rec = synthetic_record(SECONDS, error_rad=np.radians(5.0), **record_kw)
     r = result()
-    base = slug(r.name)
+    base = r.file_stem
     rec.save(tmp / base)
     write_log(tmp / f"{base}.log")
     from bench.report.video import VideoOptions

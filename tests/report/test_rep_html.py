@@ -10,7 +10,8 @@ import pytest
 import rep_synth
 
 from bench.cli import EXIT_FAILED, main
-from bench.report import CheckResult, ScenarioResult, slug
+from bench.report import CheckResult, ScenarioResult
+from bench.report.files import file_stem
 from bench.report.html import (
     INDEX_HTML,
     check_frames,
@@ -106,7 +107,7 @@ def test_the_hmi_commands_are_the_edges_of_the_command_signal(tmp_path: Path) ->
 
 def test_the_page_links_the_log_and_the_record(report: tuple[Path, str]) -> None:
     d, text = report
-    base = slug(rep_synth.NAME)
+    base = file_stem(rep_synth.NAME)
     for name in (f"{base}.log", f"{base}.npz", f"{base}.json"):
         assert f"<a href='{name}'>{name}</a>" in text
         assert (d / name).is_file()
@@ -180,7 +181,8 @@ def test_a_damaged_record_is_named_on_the_page(tmp_path: Path) -> None:
 
     r = rep_synth.result(name="broken")
     write_report_json(tmp_path / "report.json", [r], finished=True)
-    (tmp_path / "broken.npz").write_bytes(b"not a zip")
-    (tmp_path / "broken.json").write_text("{}", encoding="utf-8")
+    stem = r.file_stem  # the report maps the id to its files
+    (tmp_path / f"{stem}.npz").write_bytes(b"not a zip")
+    (tmp_path / f"{stem}.json").write_text("{}", encoding="utf-8")
     text = write_index(tmp_path).read_text(encoding="utf-8")
-    assert "cannot read the run record broken.npz" in text
+    assert f"cannot read the run record {stem}.npz" in text

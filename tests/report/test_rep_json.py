@@ -66,6 +66,7 @@ def test_report_json_content(tmp_path: Path) -> None:
         "interrupted": 0,
         "errors": 0,
         "not_applicable": 0,
+        "pending": 0,
     }
     first, second = data["scenarios"]
     assert first["name"] == "passive_sync" and first["passed"] is True
@@ -147,7 +148,9 @@ def test_writer_rewrites_after_each_scenario_and_leaves_no_temp_files(tmp_path: 
     mid = json.loads((out / "report.json").read_text())
     assert [s["name"] for s in mid["scenarios"]] == ["passive_sync"]
     assert mid["finished"] is False
-    assert mid["scenarios"][0]["plots"] == ["passive_sync_joints.png", "passive_sync_handle.png"]
+    stem = mid["scenarios"][0]["files"]["stem"]
+    assert stem.startswith("passive_sync-") and stem == results[0].file_stem
+    assert mid["scenarios"][0]["plots"] == [f"{stem}_joints.png", f"{stem}_handle.png"]
     for png in mid["scenarios"][0]["plots"]:
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # a crash here would leave this complete report of one scenario
