@@ -162,6 +162,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if not v.scenarios:
         print("no scenarios found", file=sys.stderr)
         return EXIT_INVALID
+    from bench.firmware import is_lockstep
+
+    for scn in v.scenarios:
+        fw, clock = args.firmware or scn.firmware, args.clock or scn.clock
+        if not is_lockstep(fw) and clock != "realtime":
+            raise InputError(
+                f"firmware '{fw}' runs on the wall clock: use --clock realtime",
+                path=str(scn.path),
+                line=scn.line,
+            )
     report_dir = _report_dir(args.report)
     meta = {"bus": args.bus, "firmware": args.firmware, "clock": args.clock, "seed": args.seed}
     writer = ReportWriter(
@@ -371,6 +381,22 @@ def _check_firmware_spec(spec: str | None) -> None:
         problem = spec_problem(spec)
         if problem:
             raise InputError(f"--firmware: {problem}")
+        kind, _, arg = spec.strip().partition(":")
+        if kind == "sil" and not Path(arg).is_file():
+            raise InputError(
+                f"--firmware {spec}: no such file '{arg}' (sil: takes a C firmware built as a "
+                "shared library with bench_fw.h)"
+            )
+        if kind == "python":
+            import importlib.util
+
+            module = arg.rpartition(":")[0] or arg
+            try:
+                found = importlib.util.find_spec(module) is not None
+            except (ImportError, ValueError):
+                found = False
+            if not found:
+                raise InputError(f"--firmware {spec}: no Python module '{module}'")
 
 
 def _cmd_include_dir(args: argparse.Namespace) -> int:

@@ -75,6 +75,8 @@ def yaml_value(text: str) -> Any:
     try:
         loader = BenchLoader(text)
         return loader.get_single_data()
+    except yaml.MarkedYAMLError as exc:
+        raise InputError(f"cannot read {text!r} as a value: {exc.problem or exc}") from None
     except yaml.YAMLError as exc:
         raise InputError(f"cannot read {text!r} as a value: {' '.join(str(exc).split())}") from None
     finally:

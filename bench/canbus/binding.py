@@ -157,14 +157,15 @@ def load_binding(path: str | Path | None = None) -> Binding:
     """Load and check a binding file (default: the shipped one for ``assets/trainer.dbc``)."""
     p = str(path) if path is not None else str(default_binding_path())
     try:
-        stamp = Path(p).stat().st_mtime_ns
+        st = Path(p).stat()
+        stamp = (str(Path(p).absolute()), st.st_mtime_ns, st.st_size)
     except OSError:
-        stamp = 0  # load_yaml reports the missing file
+        stamp = (str(Path(p).absolute()), 0, -1)  # load_yaml reports the missing file
     return _load(p, stamp)
 
 
 @cache
-def _load(path: str, _mtime_ns: int) -> Binding:
+def _load(path: str, _stamp: tuple[str, int, int]) -> Binding:
     doc = load_yaml(path)
     validate(doc, load_schema("binding.schema.json"))
     data = doc.data

@@ -88,7 +88,10 @@ def load_codec(path: str | None) -> Codec:
     except BenchError as exc:
         text = " ".join(str(exc).split())
         prefix = f"{path}: "
-        raise InputError(text[len(prefix) :] if text.startswith(prefix) else text, path) from None
+        text = text[len(prefix) :] if text.startswith(prefix) else text
+        if len(text) > 200:  # cantools quotes the offending text: a binary file is all of it
+            text = text[:200] + "..."
+        raise InputError(text, path) from None
     if not codec.messages:
         raise InputError("the DBC defines no message", path=str(codec.path))
     if not any(m.cycle_s for m in codec.messages):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import types
 import typing
 from functools import cache
@@ -46,14 +47,27 @@ def load_device(path: str | Path | None = None, patient: str | Path | None = Non
     ``patient`` is a path or the name of a shipped patient file (see :func:`patient_files`).
     With no arguments: the reference machine and the paper's patient.
     """
-    return _load_device(
-        str(Path(path) if path is not None else assets_dir() / DEFAULT_DEVICE),
-        None if patient is None else str(_resolve_patient(patient)),
-    )
+    device_path = str(Path(path) if path is not None else assets_dir() / DEFAULT_DEVICE)
+    patient_path = None if patient is None else str(_resolve_patient(patient))
+    return _load_device(device_path, patient_path, _stamp(device_path), _stamp(patient_path))
+
+
+def _stamp(path: str | None) -> tuple[str, int, int] | None:
+    """What the cache keys a file by: its absolute path, change time and size (a file edited
+    or another file of the same relative name is loaded again)."""
+    if path is None:
+        return None
+    try:
+        st = os.stat(path)
+    except OSError:
+        return (os.path.abspath(path), 0, -1)  # load_yaml reports the missing file
+    return (os.path.abspath(path), st.st_mtime_ns, st.st_size)
 
 
 @cache
-def _load_device(path: str, patient_path: str | None) -> Device:
+def _load_device(
+    path: str, patient_path: str | None, _stamp: Any = None, _patient_stamp: Any = None
+) -> Device:
     doc = load_yaml(path, DeviceError)
     validate(doc, load_schema("device.schema.json"), DeviceError)
     pdoc: Document = doc
@@ -89,7 +103,13 @@ def _resolve_patient(patient: str | Path) -> Path:
     if str(patient) in shipped:
         return shipped[str(patient)]
     names = ", ".join(shipped)
-    raise DeviceError(f"no patient file '{patient}' (shipped patients: {names})", path=str(p))
+    import difflib
+
+    hint = difflib.get_close_matches(str(patient), list(shipped), n=1, cutoff=0.6)
+    sugg = f"; did you mean '{hint[0]}'?" if hint else ""
+    raise DeviceError(
+        f"no patient file '{patient}'{sugg} (shipped patients: {names})", path=str(p)
+    )
 
 
 def _build(
@@ -197,6 +217,21 @@ def _check_consistency(dev: Device, doc: Document, pdoc: Document, pkp: KeyPath)
             doc,
             ("machine", "knee_pad", "handle_home_x_m"),
             f"{m.knee_pad.handle_home_x_m} outside handle travel_x_m {_fmt(m.handle.travel_x_m)}",
+        ),
+        *(
+            (
+                r.contains(off),
+                doc,
+                ("trajectory", "offsets_deg"),
+                f"{joint} offset {math.degrees(off):g} deg outside the joint range "
+                f"[{math.degrees(r.min):g}, {math.degrees(r.max):g}] deg",
+            )
+            for joint, off, r in zip(
+                ("shoulder", "elbow", "wrist"),
+                dev.trajectory.offsets_rad,
+                dev.kinematics.joint_ranges_rad.as_tuple(),
+                strict=True,
+            )
         ),
         (
             dev.patient.model != "realistic" or dev.patient.realistic is not None,

@@ -143,7 +143,12 @@ def build() -> dict[str, Any]:
             "description": "bus spec: virtual, virtual:NAME, "
             "socketcan:vcan0, remote:ws://HOST:PORT, INTERFACE:CHANNEL[@BITRATE]",
         },
-        "seed": {"type": "integer", "minimum": 0, "description": "random seed (default 0)"},
+        "seed": {
+            "type": "integer",
+            "minimum": 0,
+            "maximum": 2**32 - 1,
+            "description": "random seed (default 0)",
+        },
         "timeout_s": {
             "type": "number",
             "exclusiveMinimum": 0,
