@@ -319,6 +319,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
 PASSTHROUGH = {
     "can-budget": ("bench.canbus.budget", "print the bus-load budget message by message"),
     "vcan-up": ("bench.canbus.vcan", "bring up a SocketCAN vcan interface (needs root)"),
+    "fuzz": ("bench.canbus.fuzz", "random and forged CAN frames against the reference controller"),
 }
 
 

@@ -325,6 +325,11 @@ class ReferenceController:
             return
         mode = Mode(self.hmi.mode) if self.hmi.mode in Mode._value2member_map_ else Mode.NONE
         before = self.sm.state
+        if cmd is Command.SETUP:
+            problem = self._check_setup()
+            if problem:  # a setup target outside the machine is never commanded
+                self._answer(raw, Outcome(False, Reject.BAD_PARAMETER, problem))
+                return
         if cmd is Command.START and before is State.READY:
             problem = self._check_session(mode)
             if problem:
@@ -354,6 +359,21 @@ class ReferenceController:
             "Sequence": (int(self.reply["Sequence"]) + 1) % 256,
         }
         self._reply_due = True
+
+    def _check_setup(self) -> str:
+        """Why the console's setup targets cannot be set up, or '' when they can."""
+        p = self.hmi.setup
+        if p is None:
+            return ""
+        m = self.device.machine
+        for name, value, r in (
+            ("bed lift", p.bed_lift, m.bed.lift_m),
+            ("support height", p.support_height, m.abdominal_support.height_m),
+            ("support fore-aft", p.support_fore_aft, m.abdominal_support.fore_aft_m),
+        ):
+            if not r.contains(value, 1e-4):  # a DBC step of slack
+                return f"{name} target {value:.4f} m outside [{r.min:g}, {r.max:g}] m"
+        return ""
 
     def _check_session(self, mode: Mode) -> str:
         """Why the session parameters cannot run, or '' when they can."""

@@ -107,9 +107,7 @@ def _resolve_patient(patient: str | Path) -> Path:
 
     hint = difflib.get_close_matches(str(patient), list(shipped), n=1, cutoff=0.6)
     sugg = f"; did you mean '{hint[0]}'?" if hint else ""
-    raise DeviceError(
-        f"no patient file '{patient}'{sugg} (shipped patients: {names})", path=str(p)
-    )
+    raise DeviceError(f"no patient file '{patient}'{sugg} (shipped patients: {names})", path=str(p))
 
 
 def _build(
