@@ -4,7 +4,7 @@ Each row is one input the bench must refuse with a one-line message naming what 
 (a file and line, an option, a key), the exit code 2 (or 1 where the input is valid and the
 verdict is a failure), and never a traceback. ``tests/cli/test_cli_bad_inputs.py`` runs every
 row through ``bench.cli.main`` in a directory of its own; the bus-frame rows are sent to a
-bench port by ``tests/canbus/test_can_bad_frames.py``.
+bench port by ``tests/cli/test_cli_bad_frames.py``.
 
 Columns: ``id``, ``argv`` (``bench`` options; files are named relative to the row's
 directory), ``files`` (name -> text or bytes written there first), ``fragment`` (text the user
@@ -651,3 +651,94 @@ def _with_garbage_dbc(rows: list[Bad]) -> list[Bad]:
 
 
 ROWS: list[Bad] = [*CLI, *DBCS, *SCENARIOS, *DEVICES, *_with_garbage_dbc(BINDINGS)]
+
+
+# -- bus frames -------------------------------------------------------------------------------
+# Each row: frames sent in order to one bench port; the last one must get the outcome ``kind``
+# (a rejection kind of bench.canbus.port.REJECT_KINDS, or "ok") with ``fragment`` in its error.
+# tests/cli/test_cli_bad_frames.py sends them.
+
+
+@dataclass(frozen=True)
+class BadFrame:
+    id: str
+    frames: tuple[tuple[int, bytes, str], ...]  # (id, payload, flags: "x" ext, "r" rtr, "e" err)
+    kind: str
+    fragment: str = ""
+
+
+def _state(counter: int = 0, **values: float) -> bytes:
+    from bench.canbus.codec import default_codec
+
+    v = {"State": 4, "Mode": 1, "Phase": 0.5, "CycleCount": 2, "FaultCode": 0, **values}
+    return default_codec().encode("Controller_State", v, counter)
+
+
+def _flip(data: bytes, i: int, mask: int = 0x01) -> bytes:
+    b = bytearray(data)
+    b[i] ^= mask
+    return bytes(b)
+
+
+def _recrc(data: bytes, frame_id: int = 24) -> bytes:
+    from bench.canbus.crc import e2e_crc
+
+    b = bytearray(data)
+    b[0] = e2e_crc(frame_id, b, 0)
+    return bytes(b)
+
+
+def _frames() -> list[BadFrame]:
+    ok0, ok1 = _state(0), _state(1)
+    return [
+        BadFrame("frame-unknown-id", ((0x7FF, b"\x00" * 8, ""),), "unknown_id"),
+        BadFrame("frame-unknown-id-empty", ((0x123, b"", ""),), "unknown_id"),
+        BadFrame("frame-extended-id", ((0x18, ok0, "x"),), "unknown_id"),
+        BadFrame("frame-remote", ((0x18, b"", "r"),), "remote_frame"),
+        BadFrame("frame-error", ((0, b"", "e"),), "error_frame"),
+        BadFrame("frame-short", ((0x18, ok0[:7], ""),), "dlc", "DLC 7 but the DBC says 8"),
+        BadFrame("frame-empty", ((0x18, b"", ""),), "dlc", "DLC 0 but the DBC says 8"),
+        BadFrame("frame-bad-crc", ((0x18, _flip(ok0, 0), ""),), "crc", "Controller_State"),
+        BadFrame("frame-payload-flip", ((0x18, _flip(ok0, 5), ""),), "crc", "expected 0x"),
+        BadFrame("frame-crc-zero", ((0x18, b"\x00" * 8, ""),), "crc"),
+        BadFrame("frame-all-ones", ((0x18, b"\xff" * 8, ""),), "crc"),
+        BadFrame(
+            "frame-counter-repeated",
+            ((0x18, ok0, ""), (0x18, ok0, "")),
+            "counter_repeated",
+            "counter 0 repeated",
+        ),
+        BadFrame(
+            "frame-counter-skipped",
+            ((0x18, ok0, ""), (0x18, _state(5), "")),
+            "counter_skipped",
+            "counter 5 skipped, expected 1",
+        ),
+        BadFrame(
+            "frame-state-unknown",
+            ((0x18, _recrc(_state(0)[:1] + bytes([0xF0]) + _state(0)[2:]), ""),),
+            "range",
+            "State",
+        ),
+        BadFrame(
+            "frame-mode-out-of-range",
+            ((0x18, _recrc(_flip(_state(0, Mode=4), 2, 0x08)), ""),),
+            "range",
+            "Mode",
+        ),
+        BadFrame("frame-forged-valid", ((0x18, ok0, ""), (0x18, ok1, "")), "ok"),
+        BadFrame("frame-unknown-fault-code", ((0x18, _state(0, FaultCode=243), ""),), "ok"),
+        BadFrame(
+            "frame-safety-bad-crc",
+            ((0x10, bytes([0x00, 0x00, 0x01, 0, 0, 0]), ""),),
+            "crc",
+            "Safety_Status",
+        ),
+        BadFrame("frame-hmi-short", ((0x11, b"\x00\x00", ""),), "dlc", "Hmi_SessionCommand"),
+        BadFrame(
+            "frame-setpoint-long", ((0x20, b"\x00" * 9, ""),), "dlc", "DLC 9 but the DBC says 8"
+        ),
+    ]
+
+
+FRAMES: list[BadFrame] = _frames()

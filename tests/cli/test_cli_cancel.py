@@ -89,3 +89,36 @@ def test_sigkill_leaves_every_scenario_listed_as_not_run(tmp_path: Path, capsys)
     assert "PENDING short_sync: not run" in shown.out
     assert "PASS" not in shown.out.replace("passed", "")
     assert "the run did not finish" in shown.err
+
+
+def test_a_boot_timeout_is_an_error_not_an_interruption(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    scn = tmp_path / "boot.yaml"
+    scn.write_text(
+        "name: boot\ndescription: A firmware whose state frames all fail their CRC.\n"
+        "timeout_s: 2\nsteps:\n  - hmi: {command: setup}\n  - wait: {until: ready, timeout_s: 2}\n"
+        "checks:\n  - final_state: {state: ready}\n",
+        encoding="utf-8",
+    )
+    report = tmp_path / "r"
+    rc = main(["run", str(scn), "--firmware", "faulty:wrong_crc", "--report", str(report),
+               "--video", "none", "-q"])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 1
+    [entry] = _report(report)["scenarios"]
+    assert entry["ended"] == "error" and "interrupted" not in entry["error"]
+    assert entry["error"].startswith("firmware boot: no Controller_State out of boot within 2 s")
+    assert "ERROR boot" in out and "INTERRUPTED" not in out
+    junit = ET.parse(report / "junit.xml").getroot()
+    assert int(junit.get("errors", "0")) == 1
+
+
+def test_the_report_page_lists_pending_scenarios(tmp_path: Path) -> None:
+    from bench.report import ReportWriter
+    from bench.scenario import load_scenario
+
+    scenarios = [*load_scenario(TWO[0]), *load_scenario(TWO[1])]
+    w = ReportWriter(tmp_path, html=True)
+    w.plan(scenarios)
+    page = (tmp_path / "index.html").read_text(encoding="utf-8")
+    assert page.count("<tr class='pending'>") == 2
+    assert "0/2 scenarios passed" in page and "not finished" in page

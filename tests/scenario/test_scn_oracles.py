@@ -256,6 +256,8 @@ def test_cycle_times_ignore_a_silence_window_and_miss_a_controller_message() -> 
     del rec.frames["Controller_State"]
     r = judge(rec, "cycle_times", tol_pct=10)
     assert_fails(r, "never received (sent by the controller): Controller_State")
+    # the failure is the missing message: no near-zero deviation of the others as its value
+    assert r.value is None and not r.describe().startswith("cycle_times: 0")
 
 
 def test_e2e_stale_counters_and_wrong_crc() -> None:

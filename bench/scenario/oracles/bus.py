@@ -245,7 +245,9 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     t_at = None
     if worst is not None:
         pct, name, tw, dtw, cyc = worst
-        value, t_at = abs(pct), tw
+        # a message never received is the failure then, not the others' worst deviation; a
+        # deviation is read to a millionth of a per cent (no "1.99e-11 %" of float noise)
+        value, t_at = (None if missing else round(abs(pct), 6)), tw
         parts.append(
             f"worst {name}: interval {dtw * 1e3:.2f} ms at t={tw:.3f} s vs its "
             f"{cyc * 1e3:g} ms cycle ({pct:+.1f}%, limit +/-{tol:g}%, mean "
