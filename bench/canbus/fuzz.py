@@ -357,7 +357,7 @@ def campaign(
     n = len(modes) * len(kinds)
     if not n:
         return []
-    per_session = max(1, frames // n)
+    per_session = max(1, -(-frames // n))  # at least ``frames`` in all
     out = []
     with tempfile.TemporaryDirectory(prefix="bench-fuzz-") as tmp:
         d = log_dir or Path(tmp)
@@ -387,9 +387,10 @@ def report(runs: list[ModeRun], wall_s: float) -> str:
     logged = sum(m.log_frames for m in runs)
     lines.append("")
     lines.append(
-        f"{sent} attack frames in {len(sessions)} sessions, {attack_wall:.1f} s of wall time in "
-        f"the sessions ({sent / attack_wall if attack_wall > 0 else 0:.0f} frames/s), "
-        f"{wall_s:.1f} s in all with setup ({sent / wall_s if wall_s > 0 else 0:.0f} frames/s)"
+        f"{sent} attack frames in {len(sessions)} sessions: {attack_wall:.1f} s of wall time in "
+        f"the sessions, their setup included "
+        f"({sent / attack_wall if attack_wall > 0 else 0:.0f} frames/s), {wall_s:.1f} s in all "
+        f"with the rigs built ({sent / wall_s if wall_s > 0 else 0:.0f} frames/s)"
     )
     lines.append(
         "end states: "
@@ -452,6 +453,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--logs", default=None, metavar="DIR",
                    help="keep the CAN logs in DIR (default: a temporary directory)")  # fmt: skip
     args = p.parse_args(argv)
+    if args.logs:
+        try:
+            Path(args.logs).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            print(f"error: --logs {args.logs}: {exc.strerror}", file=sys.stderr)
+            return 2
     t0 = time.perf_counter()
     runs = campaign(
         args.frames,

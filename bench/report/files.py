@@ -18,7 +18,7 @@ def file_stem(name: str) -> str:
     """A safe, bounded, unique file stem for a scenario id, inside any directory.
 
     ``patient_sweep[patient=male_p95-speed=0.5]`` -> ``patient_sweep_patient=male_p95-speed=0_5-
-    3f0c9a1b``: letters, digits, ``_ = -`` only (no dot, so no suffix is ever cut off, no
+    733674e5``: letters, digits, ``_ = -`` only (no dot, so no suffix is ever cut off, no
     ``..``), at most :data:`STEM_CHARS` of them, then 8 hex digits of the id's SHA-256.
     """
     base = re.sub(r"[^A-Za-z0-9_=-]+", "_", name).strip("_=-")[:STEM_CHARS].rstrip("_=-")
