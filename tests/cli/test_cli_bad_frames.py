@@ -42,3 +42,38 @@ def test_a_bad_frame_is_rejected_by_kind(row: BadFrame) -> None:
     finally:
         rx.close()
         tx.shutdown()
+
+
+def test_forged_state_frames_that_fail_e2e_never_reach_the_console() -> None:
+    """A Controller_State claiming 99 cycles, with a wrong CRC or a stale counter, from a second
+    connection: the console's view (what ``wait: cycles >= N`` reads) never shows it."""
+    from bench.canbus import open_bus
+    from bench.canbus.crc import e2e_crc
+    from bench.protocol import State
+    from bench.rig import BenchRig, unique_virtual_channel
+
+    codec = default_codec()
+    with BenchRig(bus=unique_virtual_channel("forge")) as rig:
+        forger = open_bus(rig.bus_spec)
+        try:
+            rig.run_until(lambda: rig.controller.state is not State.BOOT, 5.0, "boot")
+            rig.run_for(0.1)
+            seen: list[int] = []
+            for i in range(200):
+                data = bytearray(
+                    codec.encode("Controller_State", {"State": 4, "CycleCount": 99}, i)
+                )
+                if i % 2:
+                    data[0] ^= 0xFF  # a wrong CRC
+                else:  # a valid CRC over a counter the receivers have just seen (stale)
+                    data[1] = (data[1] & 0xF0) | (rig.controller.port.e2e._tx.get(
+                        "Controller_State", 0) & 0x0F)  # fmt: skip
+                    data[0] = e2e_crc(24, data, 0)
+                forger.send(can.Message(arbitration_id=24, data=bytes(data), is_extended_id=False))
+                rig.run_for(0.001)
+                seen.append(rig.console.view.cycle_count)
+            assert max(seen) < 99
+            assert rig.host.port.stats.rejected["crc"] >= 100
+            assert rig.host.port.stats.rejected["counter_repeated"] >= 50
+        finally:
+            forger.shutdown()

@@ -122,3 +122,27 @@ def test_the_report_page_lists_pending_scenarios(tmp_path: Path) -> None:
     page = (tmp_path / "index.html").read_text(encoding="utf-8")
     assert page.count("<tr class='pending'>") == 2
     assert "0/2 scenarios passed" in page and "not finished" in page
+
+
+def test_a_run_prints_verdicts_only(tmp_path: Path) -> None:
+    """No PyBullet banner, no log records between the results (they go to DIR/bench.log), a
+    binding given on the command line, and help texts in plain words."""
+    report = tmp_path / "r"
+    binding = Path(__file__).resolve().parents[2] / "assets" / "bindings" / "default.yaml"
+    cmd = [sys.executable, "-m", "bench.cli", "run", str(RUNS / "short_estop.yaml"),
+           "--report", str(report), "--video", "none", "--binding", str(binding)]  # fmt: skip
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "pybullet build time" not in p.stdout + p.stderr
+    assert "WARNING" not in p.stdout + p.stderr
+    assert p.stdout.startswith("PASS short_estop")
+    assert "WARNING" in (report / "bench.log").read_text()  # the e-stop's node faults
+    assert f"details: {report / 'bench.log'}" in p.stdout
+    helps = subprocess.run(
+        [sys.executable, "-m", "bench.cli", "run", "--help"], capture_output=True, text=True
+    ).stdout
+    assert "faulty:wrong_crc" in helps and "2 invalid input" in helps and "--max-sim-s" in helps
+    top = subprocess.run(
+        [sys.executable, "-m", "bench.cli", "--help"], capture_output=True, text=True
+    ).stdout
+    assert "``" not in top and "fuzz" in top
