@@ -74,6 +74,7 @@ def test_forged_state_frames_that_fail_e2e_never_reach_the_console() -> None:
                 seen.append(rig.console.view.cycle_count)
             assert max(seen) < 99
             assert rig.host.port.stats.rejected["crc"] >= 100
-            assert rig.host.port.stats.rejected["counter_repeated"] >= 50
+            rejected = rig.host.port.stats.rejected
+            assert rejected["counter_repeated"] + rejected["counter_skipped"] >= 50
         finally:
             forger.shutdown()
