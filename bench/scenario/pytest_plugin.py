@@ -240,9 +240,10 @@ class ScenarioItem(pytest.Item):
         report = cfg.getoption("bench_report", None)
         report_dir = None
         if report:
-            from bench.report import slug
+            from bench.report.files import file_stem
 
-            report_dir = _resolved(cfg.invocation_params.dir, report) / slug(s.full_id)
+            # a safe, bounded, unique directory per item (the same stems as bench run's files)
+            report_dir = _resolved(cfg.invocation_params.dir, report) / file_stem(s.full_id)
         seed = cfg.getoption("bench_seed", None)
         return {
             "bus": self.bus_spec(),

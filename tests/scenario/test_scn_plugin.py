@@ -150,7 +150,10 @@ def test_report_directory_collects_every_result(bench_dir: pytest.Pytester) -> N
     assert report["finished"] is True
     assert (bench_dir.path / "out" / "junit.xml").is_file()
     dirs = {Path(r["report_dir"]).name for r in runs(bench_dir)}
-    assert "sweep_speed=0.5" in dirs
+    from bench.report.files import file_stem
+
+    assert file_stem("sweep[speed=0.5]") in dirs and file_stem("sweep[speed=1.0]") in dirs
+    assert all(d.startswith(("sweep_speed=", "good-", "bad_tracking-")) for d in dirs), dirs
 
 
 def test_a_crashing_runner_is_an_error_result(bench_dir: pytest.Pytester) -> None:
