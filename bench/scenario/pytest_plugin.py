@@ -18,8 +18,9 @@ Which YAML files are scenarios:
 Options: ``--bench-bus SPEC`` (default: the scenario's; a plain ``virtual`` bus becomes a
 channel of its own per item, ``virtual:<worker>-<item>``, so items in parallel under xdist never
 share one), ``--bench-firmware``, ``--bench-clock``, ``--bench-seed`` (override the scenario's),
-``--bench-report DIR`` (each item's run reports under ``DIR/<scenario id>/``, and this plugin
-writes ``DIR/report.json`` and ``DIR/junit.xml`` over all items).
+``--bench-report DIR`` (each item's run reports under ``DIR/STEM/``, STEM the file stem of the
+item's id, see bench.report.files.file_stem; this plugin writes ``DIR/report.json`` and
+``DIR/junit.xml`` over all items).
 """
 
 from __future__ import annotations
