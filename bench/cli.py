@@ -97,6 +97,7 @@ def _check_bus_spec(spec: str | None) -> None:
         if problem:
             raise InputError(f"--bus: {problem}")
         iface, _, channel = spec.strip().partition(":")
+        channel = channel.partition("@")[0]
         if iface == "socketcan" and not os.path.exists(f"/sys/class/net/{channel or 'vcan0'}"):
             raise InputError(
                 f"--bus {spec}: no network interface '{channel or 'vcan0'}' on this machine "
