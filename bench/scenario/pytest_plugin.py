@@ -18,8 +18,9 @@ Which YAML files are scenarios:
 Options: ``--bench-bus SPEC`` (default: the scenario's; a plain ``virtual`` bus becomes a
 channel of its own per item, ``virtual:<worker>-<item>``, so items in parallel under xdist never
 share one), ``--bench-firmware``, ``--bench-clock``, ``--bench-seed`` (override the scenario's),
-``--bench-report DIR`` (each item's run reports under ``DIR/<scenario id>/``, and this plugin
-writes ``DIR/report.json`` and ``DIR/junit.xml`` over all items).
+``--bench-report DIR`` (each item's run reports under ``DIR/STEM/``, STEM the file stem of the
+item's id, see bench.report.files.file_stem; this plugin writes ``DIR/report.json`` and
+``DIR/junit.xml`` over all items).
 """
 
 from __future__ import annotations
@@ -240,9 +241,10 @@ class ScenarioItem(pytest.Item):
         report = cfg.getoption("bench_report", None)
         report_dir = None
         if report:
-            from bench.report import slug
+            from bench.report.files import file_stem
 
-            report_dir = _resolved(cfg.invocation_params.dir, report) / slug(s.full_id)
+            # a safe, bounded, unique directory per item (the same stems as bench run's files)
+            report_dir = _resolved(cfg.invocation_params.dir, report) / file_stem(s.full_id)
         seed = cfg.getoption("bench_seed", None)
         return {
             "bus": self.bus_spec(),
