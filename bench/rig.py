@@ -45,6 +45,8 @@ log = logging.getLogger(__name__)
 CLOCKS = ("virtual", "realtime")
 #: on the realtime clock, how much faster than real time the bench may run to catch up a lag
 CATCH_UP = 2.0
+#: on the realtime clock the bench's lateness is kept as the worst of each 10 ms of bench time
+LAG_WINDOW_NS = 10_000_000
 #: the patient's efforts are updated every 5 ms of bench time
 EFFORT_NS = 5_000_000
 _channels = itertools.count()
@@ -131,6 +133,10 @@ class BenchRig:
         self._wall0: float | None = None
         self._sim0 = 0.0
         self._last_wall = 0.0  # when the last realtime step ended (wall clock)
+        #: on the realtime clock: how late the bench was on the wall clock, the worst of each
+        #: LAG_WINDOW_NS of bench time, as [t_s, lag_s] rows (see :meth:`step`)
+        self.lag: list[tuple[float, float]] = []
+        self._lag_worst = 0.0
         self.observers: list[Callable[[BenchRig], None]] = []
 
     @property
@@ -161,7 +167,12 @@ class BenchRig:
             # into bench time: 5 ms between setpoints would look like 50 ms at 10x)
             due = self._wall0 + (self.clock.now_s - self._sim0)
             earliest = self._last_wall + self.node_step_s / CATCH_UP
-            wait = max(due, earliest) - time.monotonic()
+            now = time.monotonic()
+            self._lag_worst = max(self._lag_worst, now - due)
+            if self.clock.now_ns % LAG_WINDOW_NS == 0:
+                self.lag.append((self.clock.now_s, self._lag_worst))
+                self._lag_worst = 0.0
+            wait = max(due, earliest) - now
             if wait > 0:
                 time.sleep(wait)
             self._last_wall = time.monotonic()

@@ -205,6 +205,11 @@ class ScenarioRun:
                     series = record.timeseries()
                     load = record.bus_load_mean_pct
                     self.checks.extend(judge(record, self.s))
+                    late = next((c for c in self.checks if c.name == "wall_clock"
+                                 and not c.passed), None)  # fmt: skip
+                    if late is not None and ended is Ending.COMPLETED:
+                        # the host, not the firmware: the run says so instead of a verdict
+                        ended, error = Ending.ERROR, late.message.removeprefix("wall_clock: ")
             except Exception as exc:
                 log.exception("%s: judging failed", self.s.full_id)
                 if ended is Ending.COMPLETED:
@@ -375,6 +380,7 @@ class ScenarioRun:
         b = self.builder
         b.rx_stats(rig.host.port.stats)
         b.bus_load_mean(100.0 * rig.meter.mean_load(max(rig.now_s, 1e-9)))
+        b.wall_clock_lag(rig.lag)
         record = b.finalise()
         plans = predict.predict(record)
         if plans:

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 from firmware_process import FirmwareProcess
@@ -16,24 +17,49 @@ from bench.canbus.remote import RemoteServer
 SCENARIO = Path(__file__).parents[1] / "scenario" / "runs" / "external_sync.yaml"
 
 
+#: a wall-clock run the bench could not keep in time (the host busy: the `wall_clock` check)
+#: says nothing about the firmware; it is run again, up to this many times in all
+ATTEMPTS = 3
+HOST_BUSY = "behind the wall clock"
+
+
+def run_external(
+    paths: list[str], report: Path, duration_s: float = 120.0
+) -> tuple[subprocess.CompletedProcess[str], dict[str, Any], str]:
+    """`bench run PATHS --firmware external` against `bench firmware` over a remote bus: the
+    completed process, report.json and the firmware's output of the last attempt."""
+    for attempt in range(1, ATTEMPTS + 1):
+        out = report / f"attempt{attempt}"
+        with (
+            RemoteServer(start_timeout_s=15) as server,
+            FirmwareProcess(server.spec, duration_s) as firmware,
+        ):
+            run = subprocess.run(
+                [sys.executable, "-m", "bench.cli", "run", *paths, "--firmware", "external",
+                 "--clock", "realtime", "--bus", server.spec, "--report", str(out), "-q"],
+                capture_output=True,
+                text=True,
+                timeout=240,
+            )  # fmt: skip
+        doc = json.loads((out / "report.json").read_text())
+        busy = [s["name"] for s in doc["scenarios"] if HOST_BUSY in (s.get("error") or "")]
+        if not busy:
+            return run, doc, firmware.output
+        print(f"attempt {attempt}: the host was too busy for {', '.join(busy)}")
+    return run, doc, firmware.output
+
+
 @pytest.mark.realtime
 def test_external_firmware_passes_a_passive_sync_scenario(tmp_path: Path) -> None:
-    with RemoteServer(start_timeout_s=15) as server, FirmwareProcess(server.spec) as firmware:
-        run = subprocess.run(
-            [sys.executable, "-m", "bench.cli", "run", str(SCENARIO), "--firmware", "external",
-             "--clock", "realtime", "--bus", server.spec, "--report", str(tmp_path), "-q"],
-            capture_output=True,
-            text=True,
-            timeout=180,
-        )  # fmt: skip
-    fw_out = firmware.output
-    report = json.loads((tmp_path / "report.json").read_text())
+    run, report, fw_out = run_external([str(SCENARIO)], tmp_path)
     [scenario] = report["scenarios"]
     print(f"\nexternal firmware: {scenario['name']} passed={scenario['passed']}, "
           f"{scenario['sim_time_s']:.1f} s, {scenario['frames']} frames")  # fmt: skip
     assert run.returncode == 0, run.stdout + run.stderr + fw_out
     assert scenario["passed"]
-    assert list(tmp_path.glob("*.log")), "the CAN log is written"
+    checks = {c["name"]: c for c in scenario["checks"]}
+    assert checks["wall_clock"]["passed"], "the bench kept the wall clock and says so"
+    assert list(tmp_path.glob("*/*.log")), "the CAN log is written"
 
 
 SHIPPED = Path(__file__).parents[2] / "scenarios"
@@ -47,19 +73,11 @@ def test_one_external_firmware_runs_a_directory_of_shipped_scenarios(tmp_path: P
     lib.mkdir()
     for name in ("estop_during_motion", "e2e_corruption", "heartbeat_loss"):
         (lib / f"{name}.yaml").write_text((SHIPPED / f"{name}.yaml").read_text())
-    with RemoteServer(start_timeout_s=15) as server, FirmwareProcess(server.spec) as firmware:
-        run = subprocess.run(
-            [sys.executable, "-m", "bench.cli", "run", str(lib), "--firmware", "external",
-             "--clock", "realtime", "--bus", server.spec, "--report", str(tmp_path / "r"), "-q"],
-            capture_output=True,
-            text=True,
-            timeout=240,
-        )  # fmt: skip
-    report = json.loads((tmp_path / "r" / "report.json").read_text())
+    run, report, fw_out = run_external([str(lib)], tmp_path / "r")
     got = {s["name"]: s["passed"] for s in report["scenarios"]}
     failed = [f"{s['name']}: {c['name']}: {c['message']}" for s in report["scenarios"]
               for c in s["checks"] if not c["passed"]]  # fmt: skip
-    assert run.returncode == 0, "\n".join(failed) + run.stderr[-2000:] + firmware.output[-2000:]
+    assert run.returncode == 0, "\n".join(failed) + run.stderr[-2000:] + fw_out[-2000:]
     assert got == {"e2e_corruption": True, "estop_during_motion": True, "heartbeat_loss": True}
 
 

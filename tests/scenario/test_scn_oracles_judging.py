@@ -283,9 +283,42 @@ def test_cycle_times_on_the_wall_clock_allow_the_benchs_own_jitter(base: RunReco
     assert bench_jitter(rec) == (0.0, "")
     rec.clock = "realtime"
     rng = np.random.default_rng(1)
-    rec.frames_tx["LeftHandleX_Status"] = np.cumsum(0.005 + rng.normal(0, 0.0003, 2000))
+    rec.lag_t_s = np.arange(1, 2001) * 0.01
+    rec.lag_s = np.abs(rng.normal(0, 0.0005, 2000))
     allow, how = bench_jitter(rec)
-    assert 0.001 < allow < 0.005 and "wall clock: allowing" in how
+    assert 0.002 < allow < 0.006 and "wall clock: allowing" in how and "lateness" in how
+
+
+def _lagging(base: RunRecord, worst_s: float) -> RunRecord:
+    rec = _copy(base)
+    rec.clock = "realtime"
+    rec.lag_t_s = np.arange(1, 201) * 0.01
+    rec.lag_s = np.full(200, 0.0004)
+    rec.lag_s[120:135] = np.linspace(0.01, worst_s, 15)
+    return rec
+
+
+def test_wall_clock_fails_a_run_the_bench_could_not_keep_in_time(base: RunRecord) -> None:
+    from bench.scenario.oracles.wall_clock import max_lag_s
+
+    assert max_lag_s() == 0.045  # REQ-SAFE-006's 50 ms less a status cycle
+    ok = one(_lagging(base, 0.040), "wall_clock")
+    assert ok.passed and "within 40.0 ms" in ok.message, ok.message
+    bad = one(_lagging(base, 0.340), "wall_clock")
+    fails(bad, "the bench fell 340 ms behind the wall clock at t=1.350 s", "the host was too busy")
+    # on the virtual clock it has nothing to judge (an implicit check then says nothing)
+    assert not one(base, "wall_clock").judged
+
+
+def test_setpoint_rates_ignore_frames_polled_in_one_step(base: RunRecord) -> None:
+    """On the wall clock a busy bench polls two setpoints in one step: one stamp, no inf %."""
+    rec = _copy(base)
+    smooth = 1.0 + 0.05 * np.sin(np.linspace(0.0, 3.0, 400))
+    _setpoints(rec, smooth)
+    c = rec.commands["left.handle_x"]
+    c.t_s[100] = c.t_s[101]  # two frames polled late, in one step: one stamp
+    for r in O.judge_check(rec, check("setpoint_limits")):
+        assert r.passed and "inf" not in r.message, r.message
 
 
 def test_reported_phase_and_cycles_against_the_crawl(base: RunRecord) -> None:

@@ -293,27 +293,21 @@ POLL_STEP_S = 0.001
 def bench_jitter(record: RunRecord) -> tuple[float, str]:
     """How much the bench's own timing blurs a measured interval (0 on the virtual clock).
 
-    On the wall clock the bench stamps a frame when it polls the bus, and it sends its own
-    cyclic frames late when the host is busy. Both are measured in the same run: the
-    JITTER_QUANTILE of the deviation of the bench's own cyclic frames from their cycle times,
-    twice (two stamps per interval), plus the polling step. A firmware's interval is out of
-    tolerance only beyond REQ-PROT-002's share of its cycle plus that allowance.
+    On the wall clock the bench stamps a frame with its own time when it polls the bus, once
+    per step, and its steps run late when the host is busy. Both are measured in the same run:
+    the JITTER_QUANTILE of the bench's lateness on the wall clock (``record.lag_s``), twice (two
+    stamps per interval), plus the polling step. A firmware's interval is out of tolerance only
+    beyond REQ-PROT-002's share of its cycle plus that allowance.
     """
     if record.clock != "realtime":
         return 0.0, ""
-    devs = []
-    for name, times in record.frames_tx.items():
-        cycle = record.cycle_s.get(name)
-        if not cycle or len(times) < 10 or record.send_type.get(name) == "CyclicAndOnChange":
-            continue
-        devs.append(np.abs(np.diff(times) - cycle))
-    if not devs:
+    if not len(record.lag_s):
         return 2 * POLL_STEP_S, f"wall clock: allowing {2 * POLL_STEP_S * 1e3:.1f} ms of polling"
-    q = float(np.quantile(np.concatenate(devs), JITTER_QUANTILE))
+    q = float(np.quantile(np.maximum(record.lag_s, 0.0), JITTER_QUANTILE))
     allow = 2 * q + POLL_STEP_S
     return allow, (
         f"wall clock: allowing {allow * 1e3:.2f} ms for the bench's own timing "
-        f"(its cyclic frames' {JITTER_QUANTILE:.1%} jitter {q * 1e3:.2f} ms, twice, "
+        f"(its {JITTER_QUANTILE:.1%} lateness {q * 1e3:.2f} ms, twice, "
         f"+ the {POLL_STEP_S * 1e3:g} ms poll)"
     )
 

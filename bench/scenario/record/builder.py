@@ -151,6 +151,7 @@ class RecordBuilder:
         self._load_t: list[float] = []
         self._load: list[float] = []
         self._load_mean = math.nan
+        self._lag: list[tuple[float, float]] = []
         self._plans: list[tuple[Any, float, float | None]] = []
         self.alignment: list[dict[str, Any]] = []
         self.cycle_s: dict[str, float] = {}
@@ -345,6 +346,10 @@ class RecordBuilder:
         self._load_t.append(float(t_s))
         self._load.append(float(pct))
 
+    def wall_clock_lag(self, rows: Sequence[tuple[float, float]]) -> None:
+        """On the realtime clock: the rig's lateness, [t_s, lag_s] per window."""
+        self._lag = [(float(t), float(lag)) for t, lag in rows]
+
     def bus_load_mean(self, pct: float) -> None:
         self._load_mean = float(pct)
 
@@ -507,6 +512,8 @@ class RecordBuilder:
             clock=self.clock,
             protocol_dbc=self.protocol_dbc,
             protocol_seen=[list(x) for x in self._protocol],
+            lag_t_s=np.array([r[0] for r in self._lag], dtype=np.float64),
+            lag_s=np.array([r[1] for r in self._lag], dtype=np.float64),
         )
 
 

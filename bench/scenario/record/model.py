@@ -325,6 +325,10 @@ class RunRecord:
     trajectory: CrawlSpec | None = None
     #: the bench clock of the run: "virtual" (lockstep) or "realtime" (wall clock)
     clock: str = "virtual"
+    #: on the realtime clock: how late the bench ran on the wall clock, the worst of each 10 ms
+    #: of bench time (``lag_t_s``: the window's end; both empty on the virtual clock)
+    lag_t_s: FloatArray = field(default_factory=lambda: np.zeros(0))
+    lag_s: FloatArray = field(default_factory=lambda: np.zeros(0))
     #: the DBC's protocol version (major, minor, patch)
     protocol_dbc: tuple[int, int, int] = (0, 0, 0)
     #: every distinct protocol version the controller announced: [t_s, major, minor, patch]
