@@ -59,6 +59,8 @@ LOG_SUFFIX = ".log"  # candump text: diffable, and python-can reads it back
 SILENT_S = 0.5
 #: how long the bench waits for the firmware to boot, or to come back to idle
 BOOT_S = 20.0
+#: how often the console repeats its RESET or STOP while bringing a firmware back to idle
+RETRY_S = 0.5
 RECOVER_S = 5.0
 
 
@@ -421,19 +423,29 @@ class ScenarioRun:
         st = self.state()
         if st in ok:
             return
-        if st in (State.FAULT, State.ESTOP_LATCHED):
-            self.console.command(Command.RESET)
-        elif st in (State.RUNNING, State.SETUP):
-            self.console.command(Command.STOP)
-        try:
-            rig.run_until(lambda: self.state() in ok, RECOVER_S, "back to idle")
-        except BenchTimeout:
-            v = self.console.view
-            sent = "RESET" if st in (State.FAULT, State.ESTOP_LATCHED) else "STOP"
-            raise BenchTimeout(
-                f"firmware not ready for the scenario: it stays {self.state_name()} with fault "
-                f"{self.fault_name(v.fault)} {RECOVER_S:g} s after {sent}"
-            ) from None
+        # this console's frames start a new E2E counter sequence, so the firmware may reject
+        # the first command as a counter jump: the command is repeated until it takes
+        end = rig.now_s + RECOVER_S
+        sent = "RESET"
+        while self.state() not in ok:
+            st = self.state()
+            if rig.now_s >= end:
+                v = self.console.view
+                raise BenchTimeout(
+                    f"firmware not ready for the scenario: it stays {self.state_name()} with "
+                    f"fault {self.fault_name(v.fault)} {RECOVER_S:g} s after {sent}"
+                )
+            if st in (State.RUNNING, State.SETUP):
+                sent = "STOP"
+                self.console.command(Command.STOP)
+            elif st is not State.STOPPING:  # a stop under way is waited out
+                sent = "RESET"
+                self.console.command(Command.RESET)
+            wait = min(RETRY_S, end - rig.now_s)
+            try:
+                rig.run_until(lambda: self.state() in ok, wait, "back to idle")
+            except BenchTimeout:
+                continue
 
     # ------------------------------------------------------------------------------ for steps
     def state(self) -> State | None:

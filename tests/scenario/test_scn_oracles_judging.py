@@ -310,15 +310,22 @@ def test_wall_clock_fails_a_run_the_bench_could_not_keep_in_time(base: RunRecord
     assert not one(base, "wall_clock").judged
 
 
-def test_setpoint_rates_ignore_frames_polled_in_one_step(base: RunRecord) -> None:
-    """On the wall clock a busy bench polls two setpoints in one step: one stamp, no inf %."""
+def test_setpoint_rates_on_the_wall_clock_take_a_frame_per_cycle(base: RunRecord) -> None:
+    """On the wall clock a busy bench polls setpoints late and in bursts: rates are per frame
+    (one DBC cycle each), not per the bench's stamps (no inf %), and a real jump still fails."""
     rec = _copy(base)
+    rec.clock = "realtime"
     smooth = 1.0 + 0.05 * np.sin(np.linspace(0.0, 3.0, 400))
     _setpoints(rec, smooth)
     c = rec.commands["left.handle_x"]
     c.t_s[100] = c.t_s[101]  # two frames polled late, in one step: one stamp
+    c.t_s[200:] += 0.030  # a 30 ms stall of the bench
     for r in O.judge_check(rec, check("setpoint_limits")):
         assert r.passed and "inf" not in r.message, r.message
+    jump = smooth.copy()
+    jump[250:] += 0.004
+    _setpoints(rec, jump)
+    fails(one(rec, "setpoint_limits"), "setpoint_limits.linear", "left.handle_x setpoint")
 
 
 def test_reported_phase_and_cycles_against_the_crawl(base: RunRecord) -> None:

@@ -176,10 +176,10 @@ def setpoint_limits(record: RunRecord, check: Check) -> list[CheckResult]:
         cycle = record.cycle_s.get(_setpoint_message(record, axis), 0.005)
         for a, b, _ in _stretches(c.t_s, on, cycle):
             ts, x = c.t_s[a:b], c.position[a:b]
-            # frames polled in one bench step (the wall clock, a busy host) share a stamp: the
-            # last of them stands for the step
-            last = np.r_[np.diff(ts) > 0, True]
-            ts, x = ts[last], x[last]
+            if record.clock == "realtime":
+                # the bench stamps a frame when it polls, late and in bursts on a busy host:
+                # each setpoint stands for one of the firmware's cycles, as a drive takes it
+                ts = ts[0] + cycle * np.arange(len(ts))
             if len(ts) < 3:
                 continue
             dt = np.diff(ts)
