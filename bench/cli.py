@@ -182,6 +182,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
 PASSTHROUGH = {
     "can-budget": ("bench.canbus.budget", "print the bus-load budget message by message"),
     "vcan-up": ("bench.canbus.vcan", "bring up a SocketCAN vcan interface (needs root)"),
+    "mutate": ("bench.mutate.cli", "mutation testing: mutants of the firmware vs the suite"),
 }
 
 
