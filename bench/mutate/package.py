@@ -106,12 +106,14 @@ class _Finder(importlib.abc.MetaPathFinder):
         if fullname == pkg.name:
             spec = importlib.machinery.ModuleSpec(fullname, _Loader(pkg), is_package=True)
             spec.origin = pkg.filename("__init__.py")
+            spec.has_location = True  # __file__: tracebacks and the tracer see it
             spec.submodule_search_locations = []
             return spec
         head, _, tail = fullname.rpartition(".")
         if head == pkg.name and f"{tail}.py" in pkg.sources:
             spec = importlib.machinery.ModuleSpec(fullname, _Loader(pkg))
             spec.origin = pkg.filename(f"{tail}.py")
+            spec.has_location = True
             return spec
         return None
 
@@ -152,6 +154,11 @@ class MutantPackage:
     def load(self) -> ModuleType:
         """Import every module of the package (import-time failures surface here)."""
         if self._finder is None:
+            # an earlier package of the same number in this process gives way
+            for f in [f for f in sys.meta_path if isinstance(f, _Finder)]:
+                if f.pkg.name == self.name:
+                    f.pkg.unload()
+            self._drop_modules()
             self._finder = _Finder(self)
             sys.meta_path.insert(0, self._finder)
         top = importlib.import_module(self.name)
@@ -161,7 +168,9 @@ class MutantPackage:
         return top
 
     def module(self, file: str) -> ModuleType:
-        return importlib.import_module(f"{self.name}.{file[:-3]}")
+        """One module by file name ("reference.py") or module name ("reference")."""
+        stem = file[:-3] if file.endswith(".py") else file
+        return importlib.import_module(f"{self.name}.{stem}")
 
     def find(self, attr: str) -> Any:
         """The object ``attr`` defined in one of the package's modules (``ReferenceController``
@@ -181,5 +190,8 @@ class MutantPackage:
         if self._finder is not None and self._finder in sys.meta_path:
             sys.meta_path.remove(self._finder)
         self._finder = None
+        self._drop_modules()
+
+    def _drop_modules(self) -> None:
         for name in [n for n in sys.modules if n == self.name or n.startswith(self.name + ".")]:
             del sys.modules[name]

@@ -170,8 +170,10 @@ def _skip(node: ast.AST) -> bool:
     """Nodes whose subtree is never mutated (see the module docstring)."""
     if isinstance(node, ast.Assert | ast.Raise | ast.JoinedStr | ast.Global | ast.Nonlocal):
         return True
-    if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):
-        return True  # docstrings and other bare constants
+    if isinstance(node, ast.Expr) and (
+        isinstance(node.value, ast.Constant) or _is_logging(node.value)
+    ):
+        return True  # docstrings and other bare constants, logging statements
     if _is_logging(node) or _is_message(node):
         return True
     if isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
