@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from bench.firmware import FirmwareError
 from bench.mutate import firmware
 from bench.mutate.discover import python_mutants_of
 from bench.mutate.model import Mutant, Verdict
@@ -99,3 +100,20 @@ def test_a_controller_that_hangs_is_killed_by_the_wall_clock_budget(
     assert (out.verdict, out.reason) == (Verdict.KILLED, "timeout")
     assert "ran past its wall-clock budget of 2 s (the reference took 0.5 s)" in out.message
     assert out.wall_s < 30.0
+
+
+def test_bench_mutant_names_the_mutant_to_replay_by_hand(monkeypatch: pytest.MonkeyPatch) -> None:
+    m = estop_latch_mutant()
+    firmware.activate(None)
+    monkeypatch.setenv(firmware.ENV, m.id)
+    try:
+        pkg = firmware.active()
+        assert pkg.mutant is not None and pkg.mutant.id == m.id and pkg.index == m.index
+    finally:
+        firmware.activate(None)
+    monkeypatch.setenv(firmware.ENV, m.id + "0")
+    with pytest.raises(FirmwareError, match=f"{firmware.ENV}={m.id}0: no such mutant"):
+        firmware.active()
+    monkeypatch.delenv(firmware.ENV)
+    with pytest.raises(FirmwareError, match="no active mutant in this process"):
+        firmware.active()
