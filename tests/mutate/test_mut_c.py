@@ -105,3 +105,18 @@ def test_a_failing_build_names_the_command_and_the_error(tmp_path: Path) -> None
     with pytest.raises(InputError, match="no such C source"):
         build_mutation([tmp_path / "nope.c"], BUILD, "libspeed.so", workdir=tmp_path)
     assert list(tmp_path.iterdir()) == []  # nothing left behind
+
+
+def test_a_sil_firmware_spec_makes_the_c_target(tmp_path: Path) -> None:
+    from bench.mutate.session import Options, prepare_target
+
+    opts = Options(suite=[], firmware="sil:build/libspeed.so", c_sources=[SOURCE], build=BUILD)
+    prep = prepare_target(opts)
+    try:
+        assert prep.target.kind == "c"
+        lib = Path(prep.target.firmware.removeprefix("sil:"))
+        assert lib.name == "libspeed.so" and lib.is_file()
+        assert prep.mutants and all(m.file == "speed.c" for m in prep.mutants)
+    finally:
+        prep.cleanup()
+    assert not lib.exists()
