@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import time
@@ -14,6 +15,7 @@ def _square(x: int) -> int:
 
 
 def _segfault(_: object) -> None:
+    faulthandler.disable()  # pytest's traceback dump is not the point here
     os.kill(os.getpid(), signal.SIGSEGV)
 
 
