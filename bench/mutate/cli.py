@@ -180,8 +180,11 @@ def _list(opts: Options) -> int:
     prep = prepare_target(opts)
     try:
         for m in prep.mutants:
+            if opts.operators is not None and m.operator not in opts.operators:
+                continue
             print(f"{m.id}\t{m.where}\t{m.operator}\t{m.original} -> {m.mutated}")
-        print(f"{len(prep.mutants)} mutant(s)", file=sys.stderr)
+        n = sum(1 for m in prep.mutants if opts.operators is None or m.operator in opts.operators)
+        print(f"{n} mutant(s)", file=sys.stderr)
     finally:
         prep.cleanup()
     return 0

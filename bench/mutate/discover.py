@@ -50,12 +50,17 @@ def select(
     only: Iterable[str] = (),
     max_count: int | None = None,
     seed: int = 0,
+    operators: frozenset[str] | None = None,
 ) -> list[Mutant]:
     """The mutants to run, in run order.
 
     ``only``: these ids (an unknown id is an InputError with the nearest one). The rest run in
     an order shuffled by ``seed``, so that a run cut short (or ``max_count``) is a fair sample.
+    ``operators`` keeps those operators' mutants only (the numbering and the ids stay those of
+    the whole set, and so does the check for stale equivalents).
     """
+    if operators is not None:
+        mutants = [m for m in mutants if m.operator in operators]
     wanted = list(dict.fromkeys(only))
     if wanted:
         by_id = {m.id: m for m in mutants}

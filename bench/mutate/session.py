@@ -88,7 +88,7 @@ def prepare_target(opts: Options) -> Prepared:
             raise InputError("--c-sources and --build go with --firmware sil:PATH")
         return Prepared(
             Target("python", SPEC),
-            python_mutants_of(None, opts.operators),
+            python_mutants_of(None),
             "reference (Python mutants of bench/controller)",
         )
     if fw.startswith("sil:"):
@@ -100,9 +100,7 @@ def prepare_target(opts: Options) -> Prepared:
                 f"--firmware {fw}: a C mutation build needs --c-sources FILE... and "
                 "--build 'CMD' (with {src} and {out} for the source and output directories)"
             )
-        build = build_mutation(
-            opts.c_sources, opts.build, Path(lib).name, opts.cflags, opts.operators
-        )
+        build = build_mutation(opts.c_sources, opts.build, Path(lib).name, opts.cflags)
         return Prepared(
             Target("c", f"sil:{build.library}"),
             build.mutants,
@@ -169,7 +167,7 @@ class Session:
         o = self.opts
         all_ids = {m.id for m in prep.mutants}
         stale = [e for e in eq.values() if e.id not in all_ids]
-        chosen = select(prep.mutants, o.only, o.max_count, o.seed)
+        chosen = select(prep.mutants, o.only, o.max_count, o.seed, o.operators)
         self.say(
             f"bench mutate: {prep.label}: {len(prep.mutants)} mutants, running "
             f"{len(chosen)}, on {len(scenarios)} scenario(s) with {o.jobs} worker(s)"

@@ -252,3 +252,10 @@ def test_the_selection_is_a_seeded_shuffle() -> None:
     a, b = select(ms, max_count=5, seed=1), select(ms, max_count=5, seed=1)
     assert [m.id for m in a] == [m.id for m in b] and len(a) == 5
     assert [m.id for m in select(ms, seed=2)] != [m.id for m in select(ms, seed=1)]
+
+
+def test_operators_select_without_renumbering() -> None:
+    ms = [m.numbered(i) for i, m in enumerate(mutants("def f(a, b):\n    return a - 1 < b\n"), 1)]
+    chosen = select(ms, operators=frozenset({"cmp"}))
+    assert {m.operator for m in chosen} == {"cmp"}
+    assert sorted(m.index for m in chosen) == [m.index for m in ms if m.operator == "cmp"]
