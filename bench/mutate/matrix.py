@@ -95,6 +95,11 @@ class Matrix:
             f"({m.get('scenarios', '?')} scenarios); {t['discovered']} mutants found, "
             f"{t['run']} run.",
             "",
+            *(
+                [f"Interrupted {m['interrupted']}: the figures are those of a sample.", ""]
+                if m.get("interrupted")
+                else []
+            ),
             f"**Kill rate {rate}**: {t['killed']} killed of {t['run'] - t['equivalent']} "
             f"(run {t['run']}, less {t['equivalent']} reviewed as equivalent). "
             f"{t['survived']} survived, {t['unreached']} of them reached by no scenario.",

@@ -200,14 +200,19 @@ class Session:
             return Matrix(reviewed(outcomes, eq), len(prep.mutants), stale, meta)
 
         t0 = time.monotonic()
-        with journal.open("a", encoding="utf-8") as jf:
-            for outcome in self._mutants(prep.target, todo, scenarios, control):
-                outcomes.append(outcome)
-                jf.write(json.dumps(outcome.to_dict()) + "\n")
-                jf.flush()
-                self._progress(len(outcomes), len(chosen), outcome, eq)
-                if len(outcomes) % 10 == 0:
-                    write(matrix(), o.report_dir)
+        try:
+            with journal.open("a", encoding="utf-8") as jf:
+                for outcome in self._mutants(prep.target, todo, scenarios, control):
+                    outcomes.append(outcome)
+                    jf.write(json.dumps(outcome.to_dict()) + "\n")
+                    jf.flush()
+                    self._progress(len(outcomes), len(chosen), outcome, eq)
+                    if len(outcomes) % 10 == 0:
+                        write(matrix(), o.report_dir)
+        except KeyboardInterrupt:
+            meta["interrupted"] = f"after {len(outcomes)} of {len(chosen)} mutants"
+            write(matrix(), o.report_dir)  # what was judged so far: a fair sample
+            raise
         final = matrix()
         jp, mp = write(final, o.report_dir)
         self._summary(final, time.monotonic() - t0, jp, mp)
