@@ -136,6 +136,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="run every scenario on every mutant, not only those reaching its code",
     )
     p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop after S seconds of wall time and report the mutants judged so far (a fair "
+        "sample: they run in an order shuffled by --seed)",
+    )
+    p.add_argument(
         "--resume",
         action="store_true",
         help="keep the verdicts already in the report's mutation.jsonl",
@@ -223,6 +231,7 @@ def _main(args: argparse.Namespace) -> int:
             scenario_seed=args.scenario_seed,
             reach=not args.no_reach,
             resume=args.resume,
+            time_limit_s=args.time_limit,
             c_sources=args.c_sources,
             build=args.build,
             cflags=args.cflags,

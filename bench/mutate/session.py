@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
@@ -61,6 +61,8 @@ class Options:
     scenario_seed: int | None = None  # override the scenarios' seeds
     reach: bool = True  # run a mutant only on the scenarios that execute its code
     resume: bool = False
+    #: stop starting mutants after this many seconds of wall time (the rest go unjudged)
+    time_limit_s: float | None = None
     budget_factor: float = cost_model.BUDGET_FACTOR
     budget_floor_s: float = cost_model.BUDGET_FLOOR_S
     c_sources: list[Path] = field(default_factory=list)
@@ -135,6 +137,7 @@ class Session:
     def __init__(self, opts: Options, out: TextIO | None = None) -> None:
         self.opts = opts
         self.out = out or sys.stdout
+        self.started = time.monotonic()
 
     def say(self, text: str) -> None:
         print(text, file=self.out, flush=True)
@@ -144,6 +147,9 @@ class Session:
         from bench.scenario import validate_paths
 
         o = self.opts
+        self.started = time.monotonic()
+        if o.time_limit_s is not None and not o.time_limit_s > 0:
+            raise InputError(f"--time-limit {o.time_limit_s}: expected a number of seconds > 0")
         v = validate_paths(o.suite)
         for err in v.errors:
             print(err, file=sys.stderr)
@@ -202,13 +208,23 @@ class Session:
         t0 = time.monotonic()
         try:
             with journal.open("a", encoding="utf-8") as jf:
-                for outcome in self._mutants(prep.target, todo, scenarios, control):
+                running = self._mutants(prep.target, todo, scenarios, control)
+                for outcome in running:
                     outcomes.append(outcome)
                     jf.write(json.dumps(outcome.to_dict()) + "\n")
                     jf.flush()
                     self._progress(len(outcomes), len(chosen), outcome, eq)
                     if len(outcomes) % 10 == 0:
                         write(matrix(), o.report_dir)
+                    spent = time.monotonic() - self.started
+                    if o.time_limit_s is not None and spent > o.time_limit_s:
+                        running.close()  # kills the mutants still running
+                        meta["interrupted"] = (
+                            f"by --time-limit {o.time_limit_s:g} s after {len(outcomes)} of "
+                            f"{len(chosen)} mutants"
+                        )
+                        self.say(f"time limit reached: {meta['interrupted']}")
+                        break
         except KeyboardInterrupt:
             meta["interrupted"] = f"after {len(outcomes)} of {len(chosen)} mutants"
             write(matrix(), o.report_dir)  # what was judged so far: a fair sample
@@ -288,7 +304,7 @@ class Session:
         todo: list[Mutant],
         scenarios: list[Any],
         control: list[ControlResult],
-    ) -> Iterator[Outcome]:
+    ) -> Generator[Outcome, None, None]:
         o = self.opts
         prune = o.reach and target.kind == "python"
         jobs = []

@@ -71,3 +71,15 @@ def test_an_interrupted_run_keeps_a_matrix_and_resume_goes_on(
     assert f"resume: {len(first)} mutant(s) already judged" in out.getvalue()
     totals = json.loads((tmp_path / "mutation.json").read_text(encoding="utf-8"))["totals"]
     assert (totals["run"], totals["killed"]) == (5, 3)
+
+
+def test_a_time_limit_stops_the_run_with_a_sample(tmp_path: Path, fake_runs: list[str]) -> None:
+    (tmp_path / "eq.yaml").write_text("equivalent: []\n", encoding="utf-8")
+    opts = Options(suite=[ESTOP], report_dir=tmp_path, equivalent=tmp_path / "eq.yaml",
+                   resume=True, time_limit_s=1e-6)  # fmt: skip
+    out = io.StringIO()
+    assert Session(opts, out).run() == 0
+    assert len(fake_runs) == 1
+    assert "time limit reached: by --time-limit 1e-06 s after 1 of 5 mutants" in out.getvalue()
+    data = json.loads((tmp_path / "mutation.json").read_text(encoding="utf-8"))
+    assert data["totals"]["run"] == 1 and "time-limit" in data["meta"]["interrupted"]
