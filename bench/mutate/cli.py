@@ -140,8 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=None,
         metavar="S",
-        help="stop after S seconds of wall time and report the mutants judged so far (a fair "
-        "sample: they run in an order shuffled by --seed)",
+        help="stop after S seconds of wall time and report the mutants judged so far (a sample: "
+        "they start in an order shuffled by --seed; the few still running are left out)",
     )
     p.add_argument(
         "--resume",
