@@ -100,6 +100,11 @@ class Matrix:
                 if m.get("interrupted")
                 else []
             ),
+            *(
+                [f"In progress: {m['in_progress']} so far (a sample).", ""]
+                if m.get("in_progress")
+                else []
+            ),
             f"**Kill rate {rate}**: {t['killed']} killed of {t['run'] - t['equivalent']} "
             f"(run {t['run']}, less {t['equivalent']} reviewed as equivalent). "
             f"{t['survived']} survived, {t['unreached']} of them reached by no scenario.",

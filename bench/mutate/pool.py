@@ -14,7 +14,6 @@ import os
 import signal
 import time
 import traceback
-from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -74,23 +73,30 @@ def default_workers() -> int:
 
 
 def run_jobs(jobs: Iterable[Job], workers: int) -> Iterator[Done]:
-    """Run ``jobs`` (lazily consumed) with at most ``workers`` at once; yield each as it ends.
+    """Run ``jobs`` with at most ``workers`` at once; yield each as it ends. ``jobs`` is taken
+    one job at a time, when a worker is free.
 
     Closing the iterator (or Ctrl-C in the parent) kills the jobs still running.
     """
     ctx = _context()
-    pending = deque(jobs)
+    pending = iter(jobs)  # taken one at a time, as a worker frees up
     running: dict[Any, tuple[Job, Any, float, float]] = {}  # conn -> job, process, t0, deadline
+    exhausted = False
     try:
-        while pending or running:
-            while pending and len(running) < max(1, workers):
-                job = pending.popleft()
+        while not exhausted or running:
+            while not exhausted and len(running) < max(1, workers):
+                job = next(pending, None)
+                if job is None:
+                    exhausted = True
+                    break
                 parent, child = ctx.Pipe(duplex=False)
                 proc = ctx.Process(target=_child, args=(child, job.fn, job.arg), daemon=True)
                 proc.start()
                 child.close()  # only the child holds the write end: its exit means EOF here
                 t0 = time.monotonic()
                 running[parent] = (job, proc, t0, t0 + job.timeout_s)
+            if not running:
+                break
             now = time.monotonic()
             wait_s = max(0.0, min(d for _, _, _, d in running.values()) - now)
             ready = multiprocessing.connection.wait(list(running), timeout=wait_s)

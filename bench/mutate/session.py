@@ -16,7 +16,8 @@ from __future__ import annotations
 import json
 import sys
 import time
-from collections.abc import Callable, Generator
+from collections import deque
+from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
@@ -215,10 +216,12 @@ class Session:
                     jf.flush()
                     self._progress(len(outcomes), len(chosen), outcome, eq)
                     if len(outcomes) % 10 == 0:
+                        meta["in_progress"] = f"{len(outcomes)} of {len(chosen)} mutants judged"
                         write(matrix(), o.report_dir)
                     spent = time.monotonic() - self.started
                     if o.time_limit_s is not None and spent > o.time_limit_s:
                         running.close()  # kills the mutants still running
+                        meta.pop("in_progress", None)
                         meta["interrupted"] = (
                             f"by --time-limit {o.time_limit_s:g} s after {len(outcomes)} of "
                             f"{len(chosen)} mutants"
@@ -226,9 +229,11 @@ class Session:
                         self.say(f"time limit reached: {meta['interrupted']}")
                         break
         except KeyboardInterrupt:
+            meta.pop("in_progress", None)
             meta["interrupted"] = f"after {len(outcomes)} of {len(chosen)} mutants"
             write(matrix(), o.report_dir)  # what was judged so far: a fair sample
             raise
+        meta.pop("in_progress", None)
         final = matrix()
         jp, mp = write(final, o.report_dir)
         self._summary(final, time.monotonic() - t0, jp, mp)
@@ -307,18 +312,28 @@ class Session:
     ) -> Generator[Outcome, None, None]:
         o = self.opts
         prune = o.reach and target.kind == "python"
-        jobs = []
-        for m in todo:
-            plan = self.plan(m, scenarios, control, prune)
-            if not plan:
-                yield Outcome(m, Verdict.SURVIVED, "unreached", message="no scenario reaches it")
-                continue
-            timeout = sum(p.budget_s for p in plan) + 60.0
-            jobs.append(
-                Job(m, run_mutant, MutantTask(target, m, plan, o.scenario_seed, o.verbose), timeout)
-            )
-        for d in run_jobs(jobs, o.jobs):
+        # an unreached mutant is judged at once, but reported in its place in the run order, so
+        # that the mutants judged at any moment are a fair sample of the selection
+        instant: deque[Outcome] = deque()
+
+        def jobs() -> Iterator[Job]:
+            for m in todo:
+                plan = self.plan(m, scenarios, control, prune)
+                if not plan:
+                    instant.append(
+                        Outcome(m, Verdict.SURVIVED, "unreached", message="no scenario reaches it")
+                    )
+                    continue
+                timeout = sum(p.budget_s for p in plan) + 60.0
+                task = MutantTask(target, m, plan, o.scenario_seed, o.verbose)
+                yield Job(m, run_mutant, task, timeout)
+
+        for d in run_jobs(jobs(), o.jobs):
+            while instant:
+                yield instant.popleft()
             yield self._outcome(d)
+        while instant:
+            yield instant.popleft()
 
     @staticmethod
     def _outcome(d: Done) -> Outcome:
