@@ -149,3 +149,11 @@ equivalent:
     reason: >-
       2.0 -> 3.0 in dds, the second derivative that quintic_step
       returns third: every caller in the controller discards it (s, ds, _ = ...)
+  - id: reference.py:ReferenceController._answer:const:01c324
+    reason: >-
+      0 <= raw -> 1 <= raw: _answer is only called from _command, which _on_session calls
+      only for a command other than Command.NONE (0), and the DBC signal is unsigned
+  - id: reference.py:ReferenceController.__init__:const:2f42a4
+    reason: >-
+      the initial _active_stopping False -> True: _begin_session resets it before anything
+      reads it (_active runs, and _begin_stop sets it, only in an active session)
