@@ -89,7 +89,8 @@ def test_the_kill_matrix_of_a_tiny_suite(
 def test_smoke_bench_mutate_two_mutants_on_one_short_scenario(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    rc = bench_main(["mutate", "--suite", ESTOP, "--max", "2", "--report", str(tmp_path)])
+    argv = ["mutate", "--suite", ESTOP, "--max", "2", "-j", "1", "--report", str(tmp_path)]
+    rc = bench_main(argv)  # one worker: the parallel test suite has the cores
     out = capsys.readouterr().out
     assert rc == 0, out
     assert "PASS short_estop" in out and "mutants: 2 run of" in out
@@ -108,7 +109,9 @@ def test_a_suite_that_fails_on_the_reference_stops_the_run(
         ),
         encoding="utf-8",
     )
-    rc = bench_main(["mutate", "--suite", str(bad), "--max", "1", "--report", str(tmp_path)])
+    rc = bench_main(
+        ["mutate", "--suite", str(bad), "--max", "1", "-j", "1", "--report", str(tmp_path)]
+    )
     err = capsys.readouterr().err
     assert rc == 2
     assert "the suite fails on the unmutated firmware (mutant 0)" in err
