@@ -322,6 +322,7 @@ PASSTHROUGH = {
     "can-budget": ("bench.canbus.budget", "print the bus-load budget message by message"),
     "vcan-up": ("bench.canbus.vcan", "bring up a SocketCAN vcan interface (needs root)"),
     "fuzz": ("bench.canbus.fuzz", "random and forged CAN frames against the reference controller"),
+    "mutate": ("bench.mutate.cli", "mutation testing: mutants of the firmware vs the suite"),
 }
 
 
