@@ -127,7 +127,8 @@ requirements:
     statement: >-
       Three consecutive frames of one safety-relevant message that fail their CRC or counter
       check put the controller in fault e2e, with every drive disabled, within the limit of the
-      third bad frame.
+      third bad frame. A bad frame uses up its counter value (the next good frame is no skip),
+      so isolated bad frames, fewer than three in a row, are dropped without a fault.
     quantity: time from the third bad frame in a row to the disable command on every drive
     kind: max
     limit: 15
@@ -488,7 +489,8 @@ requirements:
     title: The controller's heartbeat
     statement: >-
       The controller sends Controller_Heartbeat every 100 ms and ProtocolVersion every second with
-      the DBC's protocol version, from boot on.
+      the DBC's protocol version, from boot on. The heartbeat's NodeState is Boot until the
+      controller leaves boot and Operational after, and its FaultCode is the Controller_State's.
     quantity: longest gap between Controller_Heartbeat frames
     kind: max
     limit: 110

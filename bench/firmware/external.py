@@ -29,5 +29,10 @@ class ExternalFirmware:
 
 
 def make_external(arg: str, ctx: FirmwareContext) -> Firmware:
-    spec = ctx.binding.codec.spec("Controller_State") if ctx.binding else None
+    """The external firmware's cycle, as far as the bench knows it: its state message's."""
+    spec = None
+    if ctx.binding is not None:
+        from bench.protocol.views import Views
+
+        spec = ctx.binding.codec.spec(Views(ctx.binding).message("controller", "state"))
     return ExternalFirmware(float(getattr(spec, "cycle_s", None) or 0.005))

@@ -414,22 +414,31 @@ class _Builder:
         given = {c.kind for c in out}
         probe = _Steps(built)
         for k in kinds.values():
-            if not k.implicit or k.name in given or k.name in skip or not k.applies(probe):
+            if not k.implicit or k.name in skip or not k.applies(probe):
                 continue
-            params = {}
-            k.parse(self, {}, params, ("checks",))
-            line = self.doc.line(("checks",)) or self.doc.line(("name",))
-            out.append(
-                Check(
-                    k.name,
-                    k.name_of(params),
-                    MappingProxyType(params),
-                    len(out),
-                    line,
-                    k.requirements(params),
-                    implicit=True,
+            if k.implicit_params is None:
+                sets: list[dict[str, Any]] = [] if k.name in given else [{}]
+            else:
+                have = [dict(c.params) for c in out if c.kind == k.name]
+                sets = [
+                    p
+                    for p in k.implicit_params(probe)
+                    if not any(all(h.get(a) == b for a, b in p.items()) for h in have)
+                ]
+            for params in sets:
+                k.parse(self, {}, params, ("checks",))
+                line = self.doc.line(("checks",)) or self.doc.line(("name",))
+                out.append(
+                    Check(
+                        k.name,
+                        k.name_of(params),
+                        MappingProxyType(params),
+                        len(out),
+                        line,
+                        k.requirements(params),
+                        implicit=True,
+                    )
                 )
-            )
         return tuple(out)
 
     def _requires(self, built: tuple[Step, ...]) -> tuple[str, ...]:

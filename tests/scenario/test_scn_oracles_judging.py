@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scn_synth import bend_record, check, crawl_record
 
-from bench.protocol import Command, DriveCommand, Mode, State
+from bench.protocol import Command, DriveCommand, FaultCode, Mode, State
 from bench.report.results import CheckResult
 from bench.scenario import oracles as O
 from bench.scenario.record import (
@@ -384,3 +384,34 @@ def test_bend_must_end_back_at_zero() -> None:
     assert one(rec, "bend_angle", target_rad=math.radians(10)).passed
     rec.tail.true_rad[rec.t_s >= end - 0.5] = math.radians(3.0)  # the stage left bent
     fails(one(rec, "bend_angle", target_rad=math.radians(10)), "not back at 0")
+
+
+# -- the controller's heartbeat -------------------------------------------------------------------
+
+
+def _heartbeats(rec: RunRecord) -> RunRecord:
+    """Heartbeats every 100 ms saying what the timeline says."""
+    from bench.protocol import NodeState
+
+    rec = _copy(rec)
+    tl = rec.timeline
+    t = np.arange(float(tl.t_s[0]) + 0.003, float(tl.t_s[-1]), 0.1)
+    i = np.searchsorted(tl.t_s, t, side="right") - 1
+    ns = np.where(tl.state[i] == int(State.BOOT), int(NodeState.BOOT), int(NodeState.OPERATIONAL))
+    rec.controller_heartbeat = np.column_stack([t, ns, tl.fault[i]]).astype(float)
+    return rec
+
+
+def test_heartbeat_agrees_with_the_state_or_fails_naming_the_field(base: RunRecord) -> None:
+    from bench.protocol import NodeState
+
+    good = _heartbeats(base)
+    r = one(good, "heartbeat")
+    assert r.passed and "agree with Controller_State" in r.message, r.message
+    masked = _copy(good)  # a fault code truncated to its low bits (e2e 6 -> 0 with & 0x8, say)
+    masked.timeline.fault[masked.timeline.t_s >= 3.0] = int(FaultCode.E2E)
+    masked.controller_heartbeat[masked.controller_heartbeat[:, 0] >= 3.0, 2] = 0
+    fails(one(masked, "heartbeat"), "FaultCode none while Controller_State says fault e2e")
+    booting = _copy(good)
+    booting.controller_heartbeat[5:, 1] = int(NodeState.BOOT)
+    fails(one(booting, "heartbeat"), "NodeState boot while the controller is")

@@ -45,7 +45,7 @@ def test_every_check_kind_has_a_schema_fragment_requirements_and_a_test() -> Non
         assert isinstance(props, dict), f"{name}: a schema fragment with properties"
         params = {"event": "estop"} if name == "reaction" else {}
         ids = kind.requirements(params)
-        assert ids and set(ids) <= known, f"{name} verifies {ids}"
+        assert (ids or kind.of_bench) and set(ids) <= known, f"{name} verifies {ids}"
         assert re.search(rf"\b{name}\b", text), f"no test names the check kind '{name}'"
 
 

@@ -120,3 +120,48 @@ def test_drives_disabled_in_fault_and_estop(state: State) -> None:
     bad.timeline.state[bad.timeline.t_s >= 5.02] = state
     (r,) = O.judge_check(bad, check("drives_disabled"))
     assert not r.passed and "not off while in fault/e-stop" in r.message and r.unit == "frames"
+
+
+# -- isolated end-to-end errors (REQ-SAFE-009: fewer than three in a row are no fault) ----------
+
+
+def _isolated(kind: str, every: int, fault_at: float | None) -> RunRecord:
+    from bench.scenario.record import BUS_FAULT_END, BUS_FAULT_START, Event
+
+    rec = stopping_record("bus_fault_start", 5.0, stop="ignore")
+    info = {"fault": kind, "message": "LeftHandleX_Status", "node": None, "direction": "tx",
+            "every": every, "group": "status", "device": "left.handle_x"}  # fmt: skip
+    rec.events[-1] = Event(5.0, BUS_FAULT_START, f"{kind} LeftHandleX_Status", info)
+    rec.events.append(Event(6.0, BUS_FAULT_END, f"{kind} LeftHandleX_Status ends", info))
+    rec.frames_tx["LeftHandleX_Status"] = np.arange(0.0, 20.0, 0.005) + 2e-4
+    if fault_at is not None:
+        tl = rec.timeline
+        tl.state[tl.t_s >= fault_at] = State.FAULT
+        tl.fault[tl.t_s >= fault_at] = int(FaultCode.E2E)
+    return rec
+
+
+def test_isolated_bad_frames_tolerated_pass() -> None:
+    [r] = O.judge_check(_isolated("corrupt", 2, None), check("reaction", event="bus_fault"))
+    assert r.passed and "every 2nd, about 100)" in r.message and "tolerated" in r.message, r.message
+    assert r.requirements == ("REQ-SAFE-009",)
+
+
+@pytest.mark.parametrize(("kind", "every"), [("corrupt", 2), ("bad_crc", 3), ("freeze_counter", 3)])
+def test_a_fault_on_isolated_bad_frames_fails(kind: str, every: int) -> None:
+    [r] = O.judge_check(_isolated(kind, every, 5.02), check("reaction", event="bus_fault"))
+    assert not r.passed and r.t_s == pytest.approx(5.02, abs=0.011), r.message
+    assert "reported fault e2e at t=5.0" in r.message and f"every {every}" in r.message
+    assert "fewer than three bad frames in a row must be dropped without a fault" in r.message
+
+
+def test_a_frozen_counter_every_second_frame_is_three_in_a_row() -> None:
+    """Every 2nd frame frozen: stale, jump back, stale: a fault is required, timed from the 5th
+    frame of the window (its first frozen frame keeps a valid counter)."""
+    from bench.scenario.oracles.safety import _third_bad
+
+    assert [_third_bad("corrupt", 1), _third_bad("freeze_counter", 1)] == [3, 4]
+    assert _third_bad("freeze_counter", 2) == 5
+    r = _results(_isolated("freeze_counter", 2, None), "bus_fault")
+    assert not any(x.passed for x in r.values()), [x.message for x in r.values()]
+    assert any("the third bad LeftHandleX_Status" in x.message for x in r.values())

@@ -62,6 +62,11 @@ class CheckKind:
     #: judged on every run where ``applies`` holds, unless the scenario opts out by name
     implicit: bool = False
     applies: Callable[[Any], bool] = field(default=lambda s: True)
+    #: an implicit kind judged once per parameter set its steps call for (e.g. a reaction per
+    #: injected event), each unless the scenario has a check of this kind with those parameters
+    implicit_params: Callable[[Any], list[dict[str, Any]]] | None = None
+    #: a check of the bench itself (it verifies no requirement of the firmware)
+    of_bench: bool = False
 
     def name_of(self, params: Mapping[str, Any]) -> str:
         return self.base_name(params) if self.base_name else self.name

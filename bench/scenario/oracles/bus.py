@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from bench.protocol import Command, FaultCode
+from bench.protocol import Command, FaultCode, NodeState, State
 from bench.report.results import CheckResult
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
@@ -24,6 +24,7 @@ from bench.scenario.oracles.common import (
     not_judged,
     obj,
     result,
+    state_name,
     tighten_only,
 )
 from bench.scenario.record import (
@@ -376,6 +377,60 @@ def bus_load(record: RunRecord, check: Check) -> CheckResult:
     )
 
 
+#: a heartbeat and the Controller_State it is compared with are sent apart: the state it
+#: reports may be that of any Controller_State within one state cycle (20 ms) and a margin
+HEARTBEAT_GRACE_S = 0.025
+
+
+def heartbeat(record: RunRecord, check: Check) -> CheckResult:
+    """Each Controller_Heartbeat says what Controller_State says (REQ-PROT-005): NodeState
+    Boot while the controller boots and Operational after, FaultCode its fault. A heartbeat
+    agrees when some Controller_State within HEARTBEAT_GRACE_S of it (or the last before) does.
+    Value: the heartbeats that disagree."""
+    hb = record.controller_heartbeat
+    tl = record.timeline
+    if not len(hb) or not len(tl):
+        return not_judged(
+            check, "heartbeat: no Controller_Heartbeat and Controller_State", "frames"
+        )
+    lo = np.searchsorted(tl.t_s, hb[:, 0] - HEARTBEAT_GRACE_S, side="right") - 1
+    hi = np.searchsorted(tl.t_s, hb[:, 0] + HEARTBEAT_GRACE_S, side="right")
+    bad: list[tuple[float, str]] = []
+    for (t, node_state, fault), a, b in zip(hb, lo, hi, strict=True):
+        if b <= 0:
+            continue  # before the first Controller_State: nothing to compare with
+        states, faults = tl.state[max(a, 0) : b], tl.fault[max(a, 0) : b]
+        boot = states == int(State.BOOT)
+        want_ns = np.where(boot, int(NodeState.BOOT), int(NodeState.OPERATIONAL))
+        ok_ns = bool((want_ns == node_state).any()) or (
+            bool(boot.any()) and node_state == NodeState.PRE_OPERATIONAL
+        )
+        if not ok_ns:
+            bad.append((float(t), f"NodeState {_node_state(node_state)} while the controller "
+                        f"is {state_name(int(states[-1]))}"))  # fmt: skip
+        elif not bool((faults == fault).any()):
+            bad.append((float(t), f"FaultCode {_fault(int(fault))} while Controller_State says "
+                        f"fault {_fault(int(faults[-1]))}"))  # fmt: skip
+    if not bad:
+        return result(
+            check, 0, 0, "frames", True,
+            f"heartbeat: {len(hb)} Controller_Heartbeat frames agree with Controller_State "
+            f"(NodeState, FaultCode)",
+        )  # fmt: skip
+    t0, what = bad[0]
+    return result(
+        check, len(bad), 0, "frames", False,
+        f"heartbeat: {len(bad)} of {len(hb)} Controller_Heartbeat frames disagree with "
+        f"Controller_State, first at t={t0:.3f} s: {what}",
+        t_s=t0,
+    )  # fmt: skip
+
+
+def _node_state(v: float) -> str:
+    i = int(v)
+    return NodeState(i).name.lower() if i in NodeState._value2member_map_ else f"value {i}"
+
+
 _POS = POSITIVE
 
 register(
@@ -406,6 +461,13 @@ register(
         command_replies,
         lambda p: ("REQ-PROT-004",),
         tighten_only("REQ-PROT-004", "max_s"),
+        implicit=True,
+    ),
+    CheckKind(
+        "heartbeat",
+        obj("REQ-PROT-005: the controller's heartbeat says what its state says"),
+        heartbeat,
+        lambda p: ("REQ-PROT-005",),
         implicit=True,
     ),
     CheckKind(

@@ -36,7 +36,7 @@ from bench.report.results import CheckResult
 from bench.requirements import limit_si
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
-from bench.scenario.oracles.bus import bench_jitter
+from bench.scenario.oracles.bus import FAULT_WINDOW_MARGIN_S, bench_jitter, fault_windows
 from bench.scenario.oracles.common import not_judged, result, state_name
 from bench.scenario.record import (
     BUS_FAULT_START,
@@ -390,8 +390,12 @@ def _bus_fault(record: RunRecord, check: Check, base: str, ev: Event) -> list[Ch
     info, t = ev.info, ev.t_s
     kind, msg, group = info.get("fault"), info.get("message"), info.get("group")
     to_controller = info.get("direction", "tx") == "tx"
+    every = int(info.get("every", 1) or 1)
+    # a bad CRC costs one rejection; a frozen counter two (the frame, then the jump back)
+    if kind in E2E_FAULTS and to_controller and msg and every > _REJECTIONS.get(kind, 1):
+        return [_isolated_e2e(record, check, base, ev, every)]
     if kind in E2E_FAULTS and to_controller and msg:
-        third = _nth_tx_after(record, msg, t, 3 * int(info.get("every", 1) or 1))
+        third = _nth_tx_after(record, msg, t, _third_bad(str(kind), every))
         if third is None:
             return [not_judged(check, f"{base}: fewer than three bad {msg} frames were sent", "ms")]
         return _disable_and_report(
@@ -423,6 +427,54 @@ def _bus_fault(record: RunRecord, check: Check, base: str, ev: Event) -> list[Ch
         )
     what = f"{kind} {msg or info.get('node') or 'every message'} ({info.get('direction', 'tx')})"
     return [not_judged(check, f"{base}: no reaction is required of {what}", "ms")]
+
+
+#: how many frames in a row one bad frame of a kind makes the receiver reject: a bad CRC uses
+#: up its counter value (REQ-SAFE-009); a stale counter makes the next good frame a jump too
+_REJECTIONS = {"freeze_counter": 2}
+
+
+def _third_bad(kind: str, every: int) -> int:
+    """Which frame of the fault window is the third one in a row the receiver rejects.
+
+    A bad CRC: each faulty frame (the 1st, 2nd, 3rd). A frozen counter keeps the window's first
+    value, so its first frame is good and each later one stale: every frame (the 4th); every
+    2nd frame: the 3rd (stale), the 4th (a jump from it), the 5th (stale again).
+    """
+    if kind != "freeze_counter":
+        return 3
+    return 4 if every == 1 else 5
+
+
+def _isolated_e2e(record: RunRecord, check: Check, base: str, ev: Event, every: int) -> CheckResult:
+    """Every n-th frame bad (n >= 2): never three in a row, so no fault e2e (REQ-SAFE-009)."""
+    msg = str(ev.info.get("message"))
+    windows = [w for w in fault_windows(record, msg) if w[0] == ev.t_s]
+    t0, t1 = windows[0] if windows else (ev.t_s, ev.t_s)
+    times = record.frames_tx.get(msg, np.zeros(0))
+    end = t1 - FAULT_WINDOW_MARGIN_S  # the injection's own end
+    n_bad = -(-int(np.count_nonzero((times >= t0 - 1e-9) & (times < end))) // every)
+    tl = record.timeline
+    hit = np.flatnonzero((tl.t_s >= t0) & (tl.t_s <= t1 + STATE_GRACE_S)
+                         & (tl.fault == int(FaultCode.E2E)))  # fmt: skip
+    what = f"isolated bad {msg} frames (every {every}{_ordinal(every)}, about {n_bad})"
+    if not hit.size:
+        return result(
+            check, 0, 0, "faults", True,
+            f"{base}: {what} tolerated: no fault e2e (fewer than three in a row)",
+            name=base, requirements=("REQ-SAFE-009",),
+        )  # fmt: skip
+    at = float(tl.t_s[hit[0]])
+    return result(
+        check, 1, 0, "faults", False,
+        f"{base}: the controller reported fault e2e at t={at:.3f} s on {what}: fewer than "
+        f"three bad frames in a row must be dropped without a fault",
+        t_s=at, name=base, requirements=("REQ-SAFE-009",),
+    )  # fmt: skip
+
+
+def _ordinal(n: int) -> str:
+    return "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
 
 
 def _disable_and_report(
@@ -556,6 +608,19 @@ def _parse_reaction(ctx: Any, body: dict[str, Any], params: dict[str, Any], kp: 
         )
 
 
+def _injected_events(probe: Any) -> list[dict[str, Any]]:
+    """A reaction check per kind of event the scenario's steps inject (every injection is
+    judged, whether or not the scenario asked for it)."""
+    from bench.scenario.loader import TRIGGERS
+
+    out: list[dict[str, Any]] = []
+    for event, (step_kind, inject) in TRIGGERS.items():
+        if any(s.kind == step_kind and (not inject or getattr(s, "event", None) == inject)
+               for s in probe.steps):  # fmt: skip
+            out.append({"event": event})
+    return out
+
+
 def _reaction_reqs(p: Any) -> tuple[str, ...]:
     return {
         "estop": ("REQ-SAFE-001", "REQ-SAFE-002", "REQ-SAFE-003"),
@@ -588,6 +653,8 @@ register(
         _reaction_reqs,
         _parse_reaction,
         base_name=lambda p: f"reaction.{p['event']}",
+        implicit=True,
+        implicit_params=_injected_events,
     ),
     CheckKind(
         "drives_disabled",

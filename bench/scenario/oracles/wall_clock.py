@@ -60,5 +60,6 @@ register(
         wall_clock,
         lambda p: (),
         implicit=True,
+        of_bench=True,
     ),
 )

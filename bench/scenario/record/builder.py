@@ -152,6 +152,7 @@ class RecordBuilder:
         self._load: list[float] = []
         self._load_mean = math.nan
         self._lag: list[tuple[float, float]] = []
+        self._heartbeat: list[tuple[float, float, float]] = []
         self._plans: list[tuple[Any, float, float | None]] = []
         self.alignment: list[dict[str, Any]] = []
         self.cycle_s: dict[str, float] = {}
@@ -306,7 +307,11 @@ class RecordBuilder:
                         int(v.get("reason", 0)),
                         int(v.get("sequence", 0)),
                     )
-            elif group in ("protocol", "heartbeat"):
+            if group == "heartbeat":
+                self._heartbeat.append(
+                    (t, float(v.get("state", math.nan)), float(v.get("fault", math.nan)))
+                )
+            if group in ("protocol", "heartbeat"):
                 major = v.get("major", v.get("protocol_major"))
                 minor = v.get("minor", v.get("protocol_minor"))
                 if major is not None and minor is not None:
@@ -514,6 +519,7 @@ class RecordBuilder:
             protocol_seen=[list(x) for x in self._protocol],
             lag_t_s=np.array([r[0] for r in self._lag], dtype=np.float64),
             lag_s=np.array([r[1] for r in self._lag], dtype=np.float64),
+            controller_heartbeat=np.array(self._heartbeat, dtype=np.float64).reshape(-1, 3),
         )
 
 

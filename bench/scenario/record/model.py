@@ -329,6 +329,8 @@ class RunRecord:
     #: of bench time (``lag_t_s``: the window's end; both empty on the virtual clock)
     lag_t_s: FloatArray = field(default_factory=lambda: np.zeros(0))
     lag_s: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: the controller's heartbeats: [t_s, NodeState, FaultCode] per frame
+    controller_heartbeat: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     #: the DBC's protocol version (major, minor, patch)
     protocol_dbc: tuple[int, int, int] = (0, 0, 0)
     #: every distinct protocol version the controller announced: [t_s, major, minor, patch]
