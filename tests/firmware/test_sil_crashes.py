@@ -12,6 +12,7 @@ from conftest import FIXTURES, BuildFixture
 
 from bench.cli import main
 from bench.firmware.sil import TIMEOUT_ENV
+from bench.report.files import file_stem
 from bench.report.results import Ending
 from bench.scenario import load_scenario
 from bench.scenario.runner import ScenarioRun
@@ -58,7 +59,7 @@ def test_a_dying_firmware_fails_its_scenario_naming_the_cause(
     frames = [m for m in can.LogReader(str(out.log_path)) if m.arbitration_id == HEARTBEAT_ID]
     # one per step at 5, 10, ... 195 ms: every frame the firmware sent before it died
     assert len(frames) == 39, "the firmware's frames up to the crash are in the CAN log"
-    output = (tmp_path / "boot_wait.firmware.txt").read_text()
+    output = out.log_path.with_suffix(".firmware.txt").read_text()
     assert f"bench: firmware died: {r.error.removeprefix('firmware died: ')}" in output
     if kind in ("asan", "ubsan"):
         assert "SUMMARY:" in output or "runtime error" in output, "the whole report is kept"
@@ -81,8 +82,8 @@ def test_the_next_scenario_of_a_run_still_runs(
     for s in results:  # each scenario ran its own child, which died on its own
         assert "killed by SIGSEGV (segmentation fault) in bench_fw_step" in s["error"], s
     for name in ("boot_wait", "boot_wait_again"):
-        assert (report / f"{name}.log").stat().st_size > 0
-        assert (report / f"{name}.firmware.txt").is_file()
+        assert (report / f"{file_stem(name)}.log").stat().st_size > 0
+        assert (report / f"{file_stem(name)}.firmware.txt").is_file()
 
 
 def test_a_library_that_cannot_load_fails_each_scenario_with_the_reason(
