@@ -127,8 +127,10 @@ requirements:
     statement: >-
       Three consecutive frames of one safety-relevant message that fail their CRC or counter
       check put the controller in fault e2e, with every drive disabled, within the limit of the
-      third bad frame. A bad frame uses up its counter value (the next good frame is no skip),
-      so isolated bad frames, fewer than three in a row, are dropped without a fault.
+      third bad frame and before a fourth bad frame of the message arrives (a firmware that
+      waits for more rejections fails however fast it then is). A bad frame uses up its counter
+      value (the next good frame is no skip), so isolated bad frames, fewer than three in a row,
+      are dropped without a fault.
     quantity: time from the third bad frame in a row to the disable command on every drive
     kind: max
     limit: 15
@@ -513,7 +515,10 @@ requirements:
     title: Controller states and modes are the DBC's
     statement: >-
       Controller_State carries only states, modes and fault codes of the DBC's value tables, and
-      a state change only along the session state machine (bench/controller/states.py).
+      a state change only along the session state machine (bench/controller/states.py). A change
+      that only a console command makes (fault or estop_latched to idle: RESET; idle or ready to
+      setup: SETUP; ready to running: START; setup to idle: STOP) follows an accepted command of
+      that kind, and the fault code is none in idle, setup, ready and running (RESET clears it).
     quantity: Controller_State frames with an unknown value or an impossible transition
     kind: max
     limit: 0

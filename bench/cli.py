@@ -323,6 +323,7 @@ PASSTHROUGH = {
     "vcan-up": ("bench.canbus.vcan", "bring up a SocketCAN vcan interface (needs root)"),
     "fuzz": ("bench.canbus.fuzz", "random and forged CAN frames against the reference controller"),
     "mutate": ("bench.mutate.cli", "mutation testing: mutants of the firmware vs the suite"),
+    "faulty": ("bench.mutate.faulty", "the faulty firmwares against the suite: each must fail"),
 }
 
 

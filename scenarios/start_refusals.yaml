@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../bench/schemas/scenario.schema.json
 #
 # Commands and session parameters are checked (REQ-MOT-007). Proves that the controller refuses
-# START before SETUP (not_set_up) and a lateral bend of 0 deg (bad_parameter), SETUP and another
+# START before SETUP (not_set_up), a START with no mode and a lateral bend of 0 deg
+# (bad_parameter), that STOP during SETUP returns to idle at once, SETUP and another
 # START while a session runs (not_in_this_state, the session going on), answering each with its
 # reason, and that a valid START runs.
 name: start_refusals
@@ -14,8 +15,16 @@ steps:
   - expect: {reject: not_set_up, within_ms: 100, verifies: [REQ-MOT-007]}
   - expect: {state: idle}
   - hmi: {command: setup}
+  - expect: {state: setup, within_ms: 100}
+  - wait: {for_s: 0.5}
+  - hmi: {command: stop}
+  - expect: {state: idle, within_ms: 100}
+  - hmi: {command: setup}
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: lateral_bend, bend_deg: 0, hold_s: 2}
+  - expect: {reject: bad_parameter, within_ms: 100, verifies: [REQ-MOT-007]}
+  - expect: {state: ready}
+  - hmi: {command: start, mode: none, speed: 1.0}
   - expect: {reject: bad_parameter, within_ms: 100, verifies: [REQ-MOT-007]}
   - expect: {state: ready}
   - hmi: {command: start, mode: passive_sync, speed: 1.0, repetitions: 1}

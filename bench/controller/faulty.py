@@ -7,16 +7,19 @@ one a real firmware could make.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from bench.canbus import FaultSpec
 from bench.canbus.port import CanPort
-from bench.controller.reference import ReferenceController
-from bench.controller.states import Mode, State
+from bench.controller.reference import AXIS_NODE, NODES, ControllerConfig, ReferenceController
+from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device.model import Device
 from bench.kinematics.session import CrawlPlan
+from bench.protocol import DriveCommand, DriveState, StepperCommand
 
 
 class IgnoresEstop(ReferenceController):
@@ -86,7 +89,520 @@ def _with_tx_fault(kind: str) -> Callable[[CanPort, Device], ReferenceController
                 port.injector.add(FaultSpec(kind, spec.name, 0.0, float("inf")))
         return ReferenceController(port, device)
 
+    make.__doc__ = f"The reference whose own frames all carry a {kind.replace('_', ' ')}"
     return make
+
+
+# ------------------------------------------------------------------------------------------
+# one wrong constant: deadlines, limits and ramps a firmware team might get wrong
+
+
+def _with_config(**changes: Any) -> Callable[[CanPort, Device], ReferenceController]:
+    """The reference controller with some of its constants wrong."""
+
+    def make(port: CanPort, device: Device) -> ReferenceController:
+        return ReferenceController(port, device, dataclasses.replace(ControllerConfig(), **changes))
+
+    make.__doc__ = "The reference with " + ", ".join(f"{k} = {v:g}" for k, v in changes.items())
+    return make
+
+
+# ------------------------------------------------------------------------------------------
+# timing and motion
+
+
+class SlowClock(ReferenceController):
+    """Its session clock runs 0.2 % slow (a wrong crystal or timer prescaler)."""
+
+    def _crawl_plan(self, mode: Mode) -> CrawlPlan:
+        plan = super()._crawl_plan(mode)
+        return dataclasses.replace(plan, speed_scale=plan.speed_scale * 0.998)
+
+
+class SpeedIgnored(ReferenceController):
+    """Always crawls at 100 % whatever speed the console asks for."""
+
+    def _crawl_plan(self, mode: Mode) -> CrawlPlan:
+        return dataclasses.replace(super()._crawl_plan(mode), speed_scale=1.0)
+
+
+class ExtraRepetition(ReferenceController):
+    """Runs one repetition more than asked (an off-by-one in the loop bound)."""
+
+    def _crawl_plan(self, mode: Mode) -> CrawlPlan:
+        plan = super()._crawl_plan(mode)
+        return dataclasses.replace(plan, repetitions=plan.repetitions + 1)
+
+
+class SmallElbow(ReferenceController):
+    """Its elbow amplitude is 5 % small (a wrong table entry)."""
+
+    def _crawl_plan(self, mode: Mode) -> CrawlPlan:
+        plan = super()._crawl_plan(mode)
+        a = plan.spec.amplitudes_rad
+        plan.spec = dataclasses.replace(plan.spec, amplitudes_rad=(a[0], a[1] * 0.95, a[2]))
+        return plan
+
+
+class HardStop(ReferenceController):
+    """Stops in 0.1 s on the console's STOP instead of along the stop ramp."""
+
+    def _begin_stop(self, now: float, ramp_s: float | None = None) -> None:
+        super()._begin_stop(now, 0.1 if ramp_s is None else ramp_s)
+
+
+class RightSideLags(ReferenceController):
+    """Runs the right side's crawl 100 ms behind the left (its setpoints come from a queue)."""
+
+    LAG_S = 0.1
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        super()._begin_session(now, mode)
+        crawl, t0, lag = self.motion, self.plan_t0, self.LAG_S
+        if crawl is None or self.plan is None or mode is Mode.ACTIVE:
+            return
+
+        def lagged(t: float) -> tuple[np.ndarray, np.ndarray]:
+            pos, vel = crawl(t)
+            if t <= t0:
+                return pos, vel
+            late_pos, late_vel = crawl(max(t - lag, t0))  # the crawl starts from rest
+            pos, vel = pos.copy(), vel.copy()
+            pos[3:], vel[3:] = late_pos[3:], late_vel[3:]
+            return pos, vel
+
+        self.motion = lagged
+
+
+# ------------------------------------------------------------------------------------------
+# safety, on one side or in one state
+
+
+class LeftForceOnly(ReferenceController):
+    """Compares only the left handle's force with the cap."""
+
+    def _monitor(self, now: float) -> None:
+        right = self.force["right"]
+        self.force["right"] = (0.0, 0.0)
+        super()._monitor(now)
+        self.force["right"] = right
+
+
+class DrivesOnlyWatchdog(ReferenceController):
+    """Watches the heartbeats of the servo drives only, not of the other nodes."""
+
+    def _monitor(self, now: float) -> None:
+        drives = set(AXIS_NODE.values())
+        for node in NODES:
+            if node not in drives and node in self.heartbeat_t:
+                self.heartbeat_t[node] = now
+        super()._monitor(now)
+
+
+class LeftDrivesOnFault(ReferenceController):
+    """On a fault or e-stop disables the left drives but keeps the right ones enabled."""
+
+    def _drive_command(self, d: object) -> int:
+        cmd = super()._drive_command(d)  # type: ignore[arg-type]
+        right = [self.drives[a] for a in AXIS_NODE if a.startswith("right")]
+        halted = self.sm.state in (State.FAULT, State.ESTOP_LATCHED)
+        if halted and any(d is r for r in right) and cmd == DriveCommand.DISABLE_VOLTAGE:
+            return int(DriveCommand.ENABLE_OPERATION)
+        return cmd
+
+
+class EstopKeepsStepper(ReferenceController):
+    """On an e-stop disables the drives but leaves the tail stepper enabled."""
+
+    def _stepper(self) -> dict[str, float]:
+        values = super()._stepper()
+        if self.sm.state is State.ESTOP_LATCHED:
+            values = dict(values, Command=int(StepperCommand.ENABLE))
+        return values
+
+
+class EstopUnlatches(ReferenceController):
+    """Leaves ESTOP_LATCHED by itself when the button is released, without a RESET."""
+
+    def _monitor(self, now: float) -> None:
+        super()._monitor(now)
+        if self.sm.state is State.ESTOP_LATCHED and not self.estop:
+            self.sm.state = State.IDLE
+            self.sm.fault = type(self.sm.fault)(0)
+
+
+# ------------------------------------------------------------------------------------------
+# bend, active mode, setup
+
+
+class ShortBend(ReferenceController):
+    """Bends the tail 4 % short of the angle asked (a wrong gear ratio)."""
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        asked = self.hmi.bend_rad
+        self.hmi.bend_rad = asked * 0.96
+        try:
+            super()._begin_session(now, mode)
+        finally:
+            self.hmi.bend_rad = asked
+
+
+class ShortHold(ReferenceController):
+    """Holds the bend for half the time asked."""
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        asked = self.hmi.hold_s
+        self.hmi.hold_s = asked * 0.5
+        try:
+            super()._begin_session(now, mode)
+        finally:
+            self.hmi.hold_s = asked
+
+
+class IgnoresResistance(ReferenceController):
+    """Active mode at resistance 0 whatever the console sets."""
+
+    def _active(self, now: float) -> None:
+        asked = self.hmi.resistance
+        self.hmi.resistance = 0.0
+        try:
+            super()._active(now)
+        finally:
+            self.hmi.resistance = asked
+
+
+class SetupIgnoresForeAft(ReferenceController):
+    """Sets up bed lift and support height but leaves the support's fore-aft at its default."""
+
+    def _begin_setup(self, now: float) -> None:
+        super()._begin_setup(now)
+        default = type(self.setup_pose).default(self.device)
+        self.setup_pose = dataclasses.replace(
+            self.setup_pose, support_fore_aft=default.support_fore_aft
+        )
+
+
+# ------------------------------------------------------------------------------------------
+# protocol and command handling
+
+
+class NoCycleReset(ReferenceController):
+    """Reports the cycle count summed over sessions: it is never reset at START."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._carry = 0
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        self._carry += self.cycle_count
+        super()._begin_session(now, mode)
+
+    def _state_values(self) -> dict[str, float]:
+        values = super()._state_values()
+        return dict(values, CycleCount=min(values["CycleCount"] + self._carry, 65535))
+
+
+class WrongReason(ReferenceController):
+    """Refuses commands with NOT_IN_THIS_STATE whatever the reason."""
+
+    def _answer(self, raw: int, out: Outcome) -> None:
+        if not out.accepted:
+            out = Outcome(False, Reject.NOT_IN_THIS_STATE, out.detail)
+        super()._answer(raw, out)
+
+
+class SilentRefusal(ReferenceController):
+    """Sends no reply when it refuses a command."""
+
+    def _answer(self, raw: int, out: Outcome) -> None:
+        if out.accepted:
+            super()._answer(raw, out)
+
+
+class StartWithoutMode(ReferenceController):
+    """Accepts START with no training mode and runs it as synchronous."""
+
+    def _command(self, raw: int) -> None:
+        if raw == Command.START and self.hmi.mode == Mode.NONE:
+            self.hmi.mode = int(Mode.PASSIVE_SYNC)
+        super()._command(raw)
+
+
+class MaskedHeartbeat(ReferenceController):
+    """Its heartbeat always says fault 0."""
+
+    def _heartbeat(self) -> dict[str, float]:
+        return dict(super()._heartbeat(), FaultCode=0)
+
+
+class WrongPhase(ReferenceController):
+    """Reports the crawl phase a quarter cycle late."""
+
+    def _state_values(self) -> dict[str, float]:
+        values = super()._state_values()
+        return dict(values, Phase=min((values["Phase"] + 0.25) % 1.0, 0.9997))
+
+
+class CounterSkip(ReferenceController):
+    """Every 50th Controller_State skips a counter value (increments twice)."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._sent = 0
+
+    def _safe_send(self, name: str, values: dict[str, float]) -> None:
+        if name == "Controller_State":
+            self._sent += 1
+            if self._sent % 50 == 0:
+                self.port.e2e.next_tx(name)
+        super()._safe_send(name, values)
+
+
+class SlowStateCycle(ReferenceController):
+    """Sends Controller_State every 15 ms instead of its DBC cycle."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._cyclic = [
+            (n, v, 15_000_000 if n == "Controller_State" else c) for n, v, c in self._cyclic
+        ]
+
+
+# ------------------------------------------------------------------------------------------
+# more deadlines, one mode or one side only, command handling
+
+
+class SlowEstopPoll(ReferenceController):
+    """Reads the e-stop input only every 20th cycle (100 ms), in a slow task."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._polls = 0
+        self._estop_seen = False
+
+    def _monitor(self, now: float) -> None:
+        self._polls += 1
+        if self._polls % 20 == 0:
+            self._estop_seen = self.estop
+        actual, self.estop = self.estop, self._estop_seen
+        super()._monitor(now)
+        self.estop = actual
+
+
+class SlowReply(ReferenceController):
+    """Answers a command only on the reply message's own cycle, not at once."""
+
+    def _answer(self, raw: int, out: Outcome) -> None:
+        super()._answer(raw, out)
+        self._reply_due = False
+
+
+class RightDriveFaultIgnored(ReferenceController):
+    """Checks only the left drives for FAULT."""
+
+    def _monitor(self, now: float) -> None:
+        saved = {}
+        for axis, d in self.drives.items():
+            if axis.startswith("right") and d.state == DriveState.FAULT:
+                saved[axis] = d.state
+                d.state = int(DriveState.OPERATION_ENABLED)
+        super()._monitor(now)
+        for axis, state in saved.items():
+            self.drives[axis].state = state
+
+
+class NoForceCapInActive(ReferenceController):
+    """Skips the force cap in active mode (where the patient pulls anyway)."""
+
+    def _monitor(self, now: float) -> None:
+        if self.sm.mode is not Mode.ACTIVE:
+            super()._monitor(now)
+            return
+        saved = dict(self.force)
+        self.force = {side: (0.0, 0.0) for side in saved}
+        super()._monitor(now)
+        self.force = saved
+
+
+class EstopIgnoredInBend(ReferenceController):
+    """Forgets the e-stop while a lateral bend runs."""
+
+    def _monitor(self, now: float) -> None:
+        if self.bend is not None and self.sm.state is State.RUNNING:
+            actual, self.estop = self.estop, False
+            super()._monitor(now)
+            self.estop = actual
+            return
+        super()._monitor(now)
+
+
+class HmiWatchdogSyncOnly(ReferenceController):
+    """Watches the HMI heartbeat only in synchronous mode."""
+
+    def _monitor(self, now: float) -> None:
+        if self.sm.mode not in (Mode.NONE, Mode.PASSIVE_SYNC):
+            self.hmi_t = now
+        super()._monitor(now)
+
+
+class ResetWhilePressed(ReferenceController):
+    """Accepts RESET while the e-stop button is still pressed."""
+
+    def _command(self, raw: int) -> None:
+        if raw == Command.RESET and self.sm.state is State.ESTOP_LATCHED:
+            self.sm.estop_pressed = False
+        super()._command(raw)
+
+
+class OneSidedBend(ReferenceController):
+    """Bends to the +target only, holding at zero where it should bend to -target."""
+
+    def _stepper(self) -> dict[str, float]:
+        values = super()._stepper()
+        return dict(values, TargetAngle=max(values["TargetAngle"], 0.0))
+
+
+class ReplySequenceStuck(ReferenceController):
+    """Never advances the reply's sequence number."""
+
+    def _answer(self, raw: int, out: Outcome) -> None:
+        super()._answer(raw, out)
+        self.reply["Sequence"] = 0
+
+
+class WrongVersion(ReferenceController):
+    """Announces protocol minor version + 1."""
+
+    def _version(self) -> dict[str, float]:
+        v = super()._version()
+        return dict(v, Minor=v["Minor"] + 1)
+
+
+class LevelTriggered(ReferenceController):
+    """Acts on a command on every frame that carries it, not on its change."""
+
+    def _on_session(self, v: dict[str, float]) -> None:
+        self._last_cmd = 0
+        super()._on_session(v)
+
+
+# ------------------------------------------------------------------------------------------
+# slow or filtered inputs, wrong output rates, setup and mode details
+
+
+class SlowDriveFaultCheck(ReferenceController):
+    """Looks at the drives' FAULT state only every 10th cycle (50 ms)."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._polls = 0
+
+    def _monitor(self, now: float) -> None:
+        self._polls += 1
+        saved = {}
+        if self._polls % 10:
+            for axis, d in self.drives.items():
+                if d.state == DriveState.FAULT:
+                    saved[axis] = d.state
+                    d.state = int(DriveState.OPERATION_ENABLED)
+        super()._monitor(now)
+        for axis, state in saved.items():
+            self.drives[axis].state = state
+
+
+class FilteredForce(ReferenceController):
+    """Compares a 100 ms moving average of each handle force with the cap."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._history: list[dict[str, tuple[float, float]]] = []
+
+    def _monitor(self, now: float) -> None:
+        self._history.append(dict(self.force))
+        del self._history[:-20]
+        actual = self.force
+        n = len(self._history)
+        self.force = {
+            side: (
+                sum(h[side][0] for h in self._history) / n,
+                sum(h[side][1] for h in self._history) / n,
+            )
+            for side in actual
+        }
+        super()._monitor(now)
+        self.force = actual
+
+
+class SlowSetpoints(ReferenceController):
+    """Sends the handle setpoints every other cycle (10 ms instead of 5 ms)."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._odd = False
+
+    def _send_setpoints(self) -> None:
+        self._odd = not self._odd
+        if self._odd:
+            super()._send_setpoints()
+
+
+class BendReversed(ReferenceController):
+    """Bends to -target first, then +target (a sign error on the stepper direction)."""
+
+    def _stepper(self) -> dict[str, float]:
+        values = super()._stepper()
+        if self.bend is not None:
+            values = dict(values, TargetAngle=-values["TargetAngle"])
+        return values
+
+
+class ResistanceInverted(ReferenceController):
+    """Active mode: the damping falls as the resistance level rises (1 - level)."""
+
+    def _active(self, now: float) -> None:
+        asked = self.hmi.resistance
+        self.hmi.resistance = 1.0 - asked
+        try:
+            super()._active(now)
+        finally:
+            self.hmi.resistance = asked
+
+
+class StopIgnoredInSetup(ReferenceController):
+    """Accepts STOP during SETUP but goes on moving the setup axes and handles."""
+
+    def _command(self, raw: int) -> None:
+        if raw == Command.STOP and self.sm.state is State.SETUP:
+            self._answer(raw, Outcome(True))
+            return
+        super()._command(raw)
+
+
+class ResetKeepsFault(ReferenceController):
+    """After RESET reports idle but keeps the old fault code."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        self._old_fault = 0
+
+    def _state_values(self) -> dict[str, float]:
+        values = super()._state_values()
+        if values["FaultCode"]:
+            self._old_fault = int(values["FaultCode"])
+        elif self.sm.state in (State.IDLE, State.SETUP):
+            values = dict(values, FaultCode=self._old_fault)
+        else:
+            self._old_fault = 0
+        return values
+
+
+class ReadyEarly(ReferenceController):
+    """Reports ready when the setup axes are in place, before the handles' approach ends."""
+
+    def _control(self, now: float) -> None:
+        if self.sm.state is State.SETUP and self._setup_reached():
+            self.motion_end = min(self.motion_end, now)
+        super()._control(now)
 
 
 FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
@@ -97,6 +613,64 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "no_heartbeat": NoHeartbeat,
     "stale_counter": _with_tx_fault("freeze_counter"),
     "wrong_crc": _with_tx_fault("bad_crc"),
+    # deadlines and limits
+    "slow_hmi_watchdog": _with_config(hmi_timeout_s=0.9),
+    "slow_node_watchdog": _with_config(node_timeout_s=0.9),
+    "slow_status_watchdog": _with_config(status_timeout_s=0.15),
+    "high_force_cap": _with_config(force_cap_N=180.0),
+    "slow_safety_stop": _with_config(safety_ramp_s=1.5),
+    "short_ramps": _with_config(ramp_s=1.5),
+    "e2e_strict": _with_config(e2e_max_in_row=1),
+    "e2e_lenient": _with_config(e2e_max_in_row=5),
+    "loose_setup": _with_config(setup_tolerance_m=0.02),
+    "weak_dead_band": _with_config(active_dead_band_N=20.0),
+    # timing and motion
+    "slow_clock": SlowClock,
+    "speed_ignored": SpeedIgnored,
+    "extra_repetition": ExtraRepetition,
+    "small_elbow": SmallElbow,
+    "hard_stop": HardStop,
+    "right_side_lags": RightSideLags,
+    # safety on one side or in one state
+    "left_force_only": LeftForceOnly,
+    "drives_only_watchdog": DrivesOnlyWatchdog,
+    "left_drives_on_fault": LeftDrivesOnFault,
+    "estop_keeps_stepper": EstopKeepsStepper,
+    "estop_unlatches": EstopUnlatches,
+    # bend, active, setup
+    "short_bend": ShortBend,
+    "short_hold": ShortHold,
+    "ignores_resistance": IgnoresResistance,
+    "setup_ignores_fore_aft": SetupIgnoresForeAft,
+    # protocol and commands
+    "no_cycle_reset": NoCycleReset,
+    "wrong_reason": WrongReason,
+    "silent_refusal": SilentRefusal,
+    "start_without_mode": StartWithoutMode,
+    "masked_heartbeat": MaskedHeartbeat,
+    "wrong_phase": WrongPhase,
+    "counter_skip": CounterSkip,
+    "slow_state_cycle": SlowStateCycle,
+    # more
+    "slow_estop_poll": SlowEstopPoll,
+    "slow_reply": SlowReply,
+    "right_drive_fault_ignored": RightDriveFaultIgnored,
+    "no_force_cap_in_active": NoForceCapInActive,
+    "estop_ignored_in_bend": EstopIgnoredInBend,
+    "hmi_watchdog_sync_only": HmiWatchdogSyncOnly,
+    "reset_while_pressed": ResetWhilePressed,
+    "one_sided_bend": OneSidedBend,
+    "reply_sequence_stuck": ReplySequenceStuck,
+    "wrong_version": WrongVersion,
+    "level_triggered": LevelTriggered,
+    "slow_drive_fault_check": SlowDriveFaultCheck,
+    "filtered_force": FilteredForce,
+    "slow_setpoints": SlowSetpoints,
+    "bend_reversed": BendReversed,
+    "resistance_inverted": ResistanceInverted,
+    "stop_ignored_in_setup": StopIgnoredInSetup,
+    "reset_keeps_fault": ResetKeepsFault,
+    "ready_early": ReadyEarly,
 }
 
 

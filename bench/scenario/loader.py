@@ -30,7 +30,7 @@ from bench.device.model import Device
 from bench.errors import DeviceError, ScenarioError
 from bench.firmware import FEATURES
 from bench.firmware import spec_problem as firmware_spec_problem
-from bench.protocol import Command
+from bench.protocol import Command, Mode
 from bench.scenario import oracles, steps
 from bench.scenario.errors import (
     ScenarioSchemaError,
@@ -454,8 +454,9 @@ class _Builder:
                 )
         used = []
         for st in built:
-            if isinstance(st, HmiStep) and st.command is Command.START and st.mode is not None:
-                used.append(st.mode.name.lower())
+            if isinstance(st, HmiStep) and st.command is Command.START:
+                if st.mode is not None and st.mode is not Mode.NONE:
+                    used.append(st.mode.name.lower())
             if isinstance(st, HmiStep) and st.rom is not None:
                 used.append("rom")
         return tuple(dict.fromkeys([*declared, *used]))

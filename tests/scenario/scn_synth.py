@@ -19,7 +19,7 @@ from bench.device import load_device
 from bench.device.model import Device
 from bench.kinematics import fk
 from bench.kinematics.session import BendPlan, CrawlPlan
-from bench.protocol import Mode, State
+from bench.protocol import Command, Mode, State
 from bench.scenario.model import Check
 from bench.scenario.record import (
     CommandSeries,
@@ -99,6 +99,10 @@ def crawl_record(
             tail=TailSample(0.0, 0.0, 0.0),
         )
     b.predict(plan, START_S)
+    # the console's START and the controller's answer, just before the crawl starts
+    mode = Mode.PASSIVE_ALTERNATING if plan.alternating else Mode.PASSIVE_SYNC
+    b.hmi_command(START_S - 0.02, int(Command.START), "start", mode=int(mode))
+    b.reply(START_S - 0.015, int(Command.START), True, 0, 1)
     _timeline(b, plan, end)
     rec = b.finalise()
     rec.frames = all_frames(rec, end)

@@ -1,5 +1,11 @@
-"""Every oracle can fail: deliberately faulty firmwares make short scenarios fail, naming the
-check that caught them; the reference firmware passes the same scenarios."""
+"""Every oracle can fail: deliberately faulty firmwares make scenarios fail, naming the check that
+caught them; the reference firmware passes the same scenarios.
+
+Each faulty firmware (``bench/controller/faulty.py``) is the reference with one realistic bug:
+a deadline, one side only, one mode only, timing, a protocol detail, setup, bend, active mode or
+command handling. The scenario of each case is a shipped one (``scenarios/``) where one catches
+it, so the test also proves that the shipped suite does; a short one of ``runs/`` otherwise.
+``bench faulty`` runs the whole table as a campaign."""
 
 from __future__ import annotations
 
@@ -7,48 +13,149 @@ from pathlib import Path
 
 import pytest
 
+from bench.controller.faulty import FAULTS
+from bench.mutate.faulty import CAUGHT_BY
+from bench.mutate.faulty import main as faulty_main
 from bench.report.results import ScenarioResult
 from bench.scenario import load_scenario
 from bench.scenario.runner import run_scenario
 
-RUNS = Path(__file__).parent / "runs"
-
-
-def _run(name: str, firmware: str) -> ScenarioResult:
-    [scenario] = load_scenario(RUNS / f"{name}.yaml")
-    return run_scenario(scenario, firmware=firmware)
-
-
-@pytest.mark.parametrize(
-    "name", ["short_alternating", "short_sync", "short_estop", "short_force_cap"]
-)
-def test_the_reference_firmware_passes(name: str) -> None:
-    result = _run(name, "reference")
-    failed = "; ".join(c.describe() for c in result.failed_checks)
-    assert result.passed, f"{result.ended.value} {result.error} {failed}"
-
+ROOT = Path(__file__).resolve().parents[2]
+RUNS = "tests/scenario/runs/"
+SYNC, ALT = RUNS + "short_sync.yaml", RUNS + "short_alternating.yaml"
 
 CASES = [
     # (faulty firmware, scenario, the check that must fail, a fragment of its message)
-    ("ignores_estop", "short_estop", "reaction.estop", "estop"),
-    ("sync_for_alternating", "short_alternating", "phase", "expected 180"),
-    ("past_rom", "short_alternating", "range_of_motion", "outside"),
-    ("stale_counter", "short_sync", "e2e", "counter"),
-    ("wrong_crc", "short_sync", "e2e", "crc"),
-    ("wrong_scaling", "short_sync", "tracking", "q_pred"),
-    ("no_heartbeat", "short_sync", "cycle_times", "Controller_Heartbeat"),
-]
+    ("ignores_estop", RUNS + "short_estop.yaml", "reaction.estop", "estop"),
+    ("sync_for_alternating", ALT, "phase", "expected 180"),
+    ("past_rom", ALT, "range_of_motion", "outside"),
+    ("stale_counter", SYNC, "e2e", "counter"),
+    ("wrong_crc", SYNC, "e2e", "crc"),
+    ("wrong_scaling", SYNC, "tracking", "q_pred"),
+    ("no_heartbeat", SYNC, "cycle_times", "Controller_Heartbeat"),
+    # deadlines
+    ("slow_hmi_watchdog", "scenarios/safety/hmi_heartbeat_sync.yaml", "reaction.heartbeat_loss",
+     "after the last HMI heartbeat"),
+    ("slow_node_watchdog", "scenarios/safety/node_heartbeat_sync.yaml",
+     "reaction.heartbeat_loss", "heartbeat"),
+    ("slow_status_watchdog", "scenarios/safety/status_loss_sync.yaml", "reaction.bus_fault",
+     "_Status"),
+    ("high_force_cap", "scenarios/force_cap.yaml", "reaction.force_cap", "cap 150 N"),
+    ("slow_safety_stop", "scenarios/force_cap.yaml", "reaction.force_cap.stop", "still"),
+    ("filtered_force", "scenarios/force_cap.yaml", "reaction.force_cap", "cap 150 N"),
+    ("slow_estop_poll", RUNS + "short_estop.yaml", "reaction.estop", "estop"),
+    ("slow_drive_fault_check", "scenarios/safety/drive_fault_sync.yaml", "reaction.drive_fault",
+     "FAULT"),
+    ("e2e_strict", "scenarios/e2e_isolated_errors.yaml", "reaction.bus_fault", "isolated"),
+    ("e2e_lenient", "scenarios/safety/e2e_sync.yaml", "reaction.bus_fault", "fourth bad"),
+    # timing and motion
+    ("short_ramps", SYNC, "tracking", "q_pred"),
+    ("slow_clock", "scenarios/passive_sync.yaml", "period", "expected 24"),
+    ("speed_ignored", "scenarios/speed_scaling.yaml", "period", "expected"),
+    ("extra_repetition", ALT, "tracking", "q_pred"),
+    ("small_elbow", SYNC, "tracking", "elbow"),
+    ("hard_stop", "scenarios/sessions_restart.yaml", "tracking", "q_pred"),
+    ("right_side_lags", ALT, "phase", "behind the left"),
+    ("slow_setpoints", SYNC, "cycle_times", "Setpoint"),
+    # safety on one side or in one mode
+    ("left_force_only", "scenarios/safety/force_cap_sync.yaml", "reaction.force_cap", "right"),
+    ("drives_only_watchdog", "scenarios/safety/node_heartbeat_sync.yaml",
+     "reaction.heartbeat_loss", "heartbeat"),
+    ("left_drives_on_fault", RUNS + "short_estop.yaml", "reaction.estop.disable", "commanded off"),
+    ("right_drive_fault_ignored", "scenarios/safety/drive_fault_sync.yaml",
+     "reaction.drive_fault", "right"),
+    ("estop_keeps_stepper", "scenarios/safety/estop_bend.yaml", "reaction.estop.disable",
+     "stepper"),
+    ("estop_ignored_in_bend", "scenarios/safety/estop_bend.yaml", "reaction.estop", "estop"),
+    ("estop_unlatches", "scenarios/estop_during_motion.yaml", "state_machine", "no accepted RESET"),
+    ("reset_while_pressed", "scenarios/estop_during_motion.yaml", "reaction.estop.reset",
+     "while the e-stop was pressed"),
+    ("no_force_cap_in_active", "scenarios/safety/force_cap_active.yaml", "reaction.force_cap",
+     "force cap"),
+    ("hmi_watchdog_sync_only", "scenarios/safety/hmi_heartbeat_alternating.yaml",
+     "reaction.heartbeat_loss", "HMI heartbeat"),
+    # bend, active, setup
+    ("short_bend", "scenarios/lateral_bend.yaml", "bend_angle", "target 10"),
+    ("short_hold", "scenarios/lateral_bend.yaml", "bend_hold", "asked 5 s"),
+    ("one_sided_bend", "scenarios/lateral_bend.yaml", "bend_hold", "hold"),
+    ("bend_reversed", "scenarios/lateral_bend.yaml", "bend_angle", "target"),
+    ("ignores_resistance", "scenarios/active_resistance.yaml", "active", "resistance level"),
+    ("resistance_inverted", "scenarios/active_resistance.yaml", "active", "resistance level"),
+    ("weak_dead_band", "scenarios/active.yaml", "active", "dead band"),
+    ("loose_setup", "scenarios/setup_targets.yaml", "setup.axes", "from its target"),
+    ("setup_ignores_fore_aft", "scenarios/setup_targets.yaml", "setup.axes", "support_fore_aft"),
+    ("ready_early", "scenarios/active.yaml", "setup.start_pose", "start pose"),
+    # protocol and commands
+    ("no_cycle_reset", "scenarios/sessions_restart.yaml", "cycle_count", "counts 1, not 0"),
+    ("wrong_reason", "scenarios/start_refusals.yaml", "expect", "expected not_set_up"),
+    ("silent_refusal", "scenarios/start_refusals.yaml", "command_replies", "no reply"),
+    ("start_without_mode", "scenarios/start_refusals.yaml", "expect", "expected bad_parameter"),
+    ("stop_ignored_in_setup", "scenarios/start_refusals.yaml", "expect", "expected idle"),
+    ("slow_reply", "scenarios/start_refusals.yaml", "command_replies", "ms"),
+    ("reply_sequence_stuck", "scenarios/start_refusals.yaml", "command_replies", "Sequence"),
+    ("level_triggered", "scenarios/start_refusals.yaml", "command_replies", "reply"),
+    ("masked_heartbeat", "scenarios/force_cap.yaml", "heartbeat", "FaultCode none"),
+    ("wrong_version", SYNC, "conformance", "ProtocolVersion"),
+    ("wrong_phase", SYNC, "reported_phase", "Phase"),
+    ("counter_skip", SYNC, "conformance", "counter"),
+    ("slow_state_cycle", SYNC, "cycle_times", "Controller_State"),
+    ("reset_keeps_fault", "scenarios/estop_during_motion.yaml", "state_machine", "idle with fault"),
+]  # fmt: skip
 
 
-@pytest.mark.parametrize(("fault", "name", "check", "fragment"), CASES)
+def _runs(path: str, firmware: str) -> list[ScenarioResult]:
+    """Every item of the file until the first that fails."""
+    out = []
+    for scenario in load_scenario(ROOT / path):
+        out.append(run_scenario(scenario, firmware=firmware))
+        if not out[-1].passed:
+            break
+    return out
+
+
+def test_every_faulty_firmware_has_a_case_and_a_catcher_in_the_shipped_suite() -> None:
+    kinds = [c[0] for c in CASES]
+    assert sorted(kinds) == sorted(FAULTS), set(kinds) ^ set(FAULTS)
+    assert sorted(CAUGHT_BY) == sorted(FAULTS), set(CAUGHT_BY) ^ set(FAULTS)
+    for kind, (path, _check) in CAUGHT_BY.items():
+        assert path.startswith("scenarios/") and (ROOT / path).is_file(), (kind, path)
+
+
+@pytest.mark.parametrize("path", sorted({c[1] for c in CASES}))
+def test_the_reference_firmware_passes(path: str) -> None:
+    for result in _runs(path, "reference"):
+        failed = "; ".join(c.describe() for c in result.failed_checks)
+        assert result.passed, f"{result.name}: {result.ended.value} {result.error} {failed}"
+
+
+@pytest.mark.parametrize(("fault", "path", "check", "fragment"), CASES)
 def test_a_faulty_firmware_fails_the_check_that_catches_it(
-    fault: str, name: str, check: str, fragment: str
+    fault: str, path: str, check: str, fragment: str
 ) -> None:
-    result = _run(name, f"faulty:{fault}")
+    results = _runs(path, f"faulty:{fault}")
+    result = results[-1]
     failed = {c.name: c for c in result.failed_checks}
-    print(f"\nfaulty:{fault} on {name}: " + "; ".join(c.describe() for c in failed.values()))
-    assert not result.passed
-    matching = [c for n, c in failed.items() if n == check or n.startswith(check + ".")]
+    print(f"\nfaulty:{fault} on {path}: " + "; ".join(c.describe() for c in failed.values()))
+    assert not result.passed, f"faulty:{fault} passed {path}"
+    matching = [c for n, c in failed.items() if n == check or n.startswith(check + ".")
+                or n.startswith(check + "#")]  # fmt: skip
     assert matching, f"{check} did not fail; failed: {sorted(failed)}"
     assert any(fragment in c.describe() for c in matching), [c.describe() for c in matching]
     assert all(c.line is not None for c in matching), "a failure names its YAML line"
+
+
+def test_bench_faulty_reports_caught_and_missed_kinds(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    hmi = str(ROOT / "scenarios/safety/hmi_heartbeat_sync.yaml")
+    rc = faulty_main(["slow_hmi_watchdog", "--suite", hmi, "-j", "1", "--report", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "slow_hmi_watchdog" in out and "caught by hmi_heartbeat_sync" in out, out
+    assert "reaction.heartbeat_loss" in (tmp_path / "faulty.md").read_text()
+    # a bend bug is invisible to a scenario without a bend: the campaign says so and fails
+    rc = faulty_main(["short_bend", "--suite", hmi, "-j", "1", "--report", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 1 and "short_bend" in out and "MISSED after 1 scenario run(s)" in out, out
+    assert "**missed**" in (tmp_path / "faulty.md").read_text()
+    assert faulty_main(["no_such_kind"]) == 2

@@ -119,6 +119,35 @@ def test_a_setpoint_beyond_the_travel_fails(base: RunRecord) -> None:
 # -- the state machine, sessions, starts and stops -------------------------------------------------
 
 
+def test_state_machine_wants_a_command_for_a_commanded_change_and_no_fault_outside_fault(
+    base: RunRecord,
+) -> None:
+    rec = _copy(base)
+    rec.replies[:] = [r for r in rec.replies if r.command != int(Command.START)]
+    # ready -> running with no START accepted: the firmware started by itself
+    fails(one(rec, "state_machine"), "ready -> running with no accepted START since t=")
+    rec = _copy(base)
+    tl = rec.timeline
+    k = int(np.searchsorted(tl.t_s, 0.999))
+    tl.fault[k - 5 : k] = int(FaultCode.ESTOP)  # ready, but still showing a fault
+    fails(one(rec, "state_machine"), "ready with fault estop")
+    tl.fault[:] = 0
+    tl.state[: k - 5] = int(State.ESTOP_LATCHED)  # unlatched with no RESET
+    tl.state[k - 5 : k] = int(State.IDLE)
+    fails(one(rec, "state_machine"), "estop_latched -> idle with no accepted RESET")
+
+
+def test_command_replies_refuses_a_second_answer_and_an_unsolicited_one(base: RunRecord) -> None:
+    rec = _copy(base)
+    assert one(rec, "command_replies").passed
+    first = next(r for r in rec.replies if r.command == int(Command.START))
+    rec.replies.append(Reply(first.t_s + 0.01, int(Command.START), False, 1, 2))
+    fails(one(rec, "command_replies"), "answered more than once (again at t=0.995 s)")
+    rec = _copy(base)
+    rec.replies.append(Reply(5.0, int(Command.STOP), True, 0, 2))
+    fails(one(rec, "command_replies"), "a reply naming stop at t=5.000 s answers no command")
+
+
 def test_state_machine_refuses_an_impossible_transition_and_an_unknown_value(
     base: RunRecord,
 ) -> None:
@@ -134,6 +163,7 @@ def test_state_machine_refuses_an_impossible_transition_and_an_unknown_value(
 
 
 def _sessions(rec: RunRecord, starts: list[float]) -> None:
+    rec.replies[:] = [r for r in rec.replies if r.command != int(Command.START)]  # the base's
     rec.replies.extend(Reply(t, int(Command.START), True, 0, k) for k, t in enumerate(starts))
 
 

@@ -333,6 +333,7 @@ def command_replies(record: RunRecord, check: Check) -> CheckResult:
             worst = (d, name, ev.t_s)
         if d > lim:
             problems.append(f"{name} at t={ev.t_s:.3f} s answered after {d * 1e3:.0f} ms")
+    problems.extend(_extra_replies(record, cmds))
     value = None if worst is None else worst[0] * 1e3
     if problems:
         return result(
@@ -341,7 +342,7 @@ def command_replies(record: RunRecord, check: Check) -> CheckResult:
             lim * 1e3,
             "ms",
             False,
-            f"command_replies: {len(problems)} of {len(cmds)} command(s): "
+            f"command_replies: {len(problems)} problem(s) with {len(cmds)} command(s): "
             + "; ".join(problems[:4]),
             t_s=cmds[0].t_s,
         )
@@ -355,6 +356,30 @@ def command_replies(record: RunRecord, check: Check) -> CheckResult:
         f"command_replies: {len(cmds)} command(s) answered, slowest {worst[1]} at "
         f"t={worst[2]:.3f} s in {worst[0] * 1e3:.0f} ms <= {lim * 1e3:g} ms",
     )
+
+
+def _extra_replies(record: RunRecord, cmds: list[Event]) -> list[str]:
+    """Replies that answer no command: a second answer to one command (a command is one
+    however many frames carry it: the controller acts on its change), or a reply naming a
+    command the console did not send in the half second before it."""
+    out: list[str] = []
+    answered: dict[int, int] = {}
+    for r in record.replies:
+        if r.command == 0:
+            continue
+        before = [i for i, e in enumerate(cmds)
+                  if int(e.info["command"]) == r.command and e.t_s <= r.t_s + 1e-9]  # fmt: skip
+        name = Command(r.command).name.lower() if r.command in Command._value2member_map_ else (
+            str(r.command))  # fmt: skip
+        if not before or r.t_s - cmds[before[-1]].t_s > 0.5:
+            out.append(f"a reply naming {name} at t={r.t_s:.3f} s answers no command")
+            continue
+        k = before[-1]
+        answered[k] = answered.get(k, 0) + 1
+        if answered[k] == 2:
+            out.append(f"{name} at t={cmds[k].t_s:.3f} s answered more than once (again at "
+                       f"t={r.t_s:.3f} s)")  # fmt: skip
+    return out
 
 
 def bus_load(record: RunRecord, check: Check) -> CheckResult:

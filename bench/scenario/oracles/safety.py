@@ -171,9 +171,10 @@ def _timed(
         )
     d = _ms(t1 - t0)
     passed = d <= lim and ok
+    digits = 0 if abs(d - lim) >= 1 else 1  # 35.3 ms over a 35 ms limit is not "35 ms"
     msg = (
-        f"{name}: {what} {d:.0f} ms after {why} at t={t0:.3f} s {'<=' if d <= lim else '>'} "
-        f"limit {lim:g} ms{extra}"
+        f"{name}: {what} {d:.{digits}f} ms after {why} at t={t0:.3f} s "
+        f"{'<=' if d <= lim else '>'} limit {lim:g} ms{extra}"
     )
     return result(check, d, lim, "ms", passed, msg, t_s=t0, name=name, requirements=(rid,))
 
@@ -395,12 +396,19 @@ def _bus_fault(record: RunRecord, check: Check, base: str, ev: Event) -> list[Ch
     if kind in E2E_FAULTS and to_controller and msg and every > _REJECTIONS.get(kind, 1):
         return [_isolated_e2e(record, check, base, ev, every)]
     if kind in E2E_FAULTS and to_controller and msg:
-        third = _nth_tx_after(record, msg, t, _third_bad(str(kind), every))
+        nth = _third_bad(str(kind), every)
+        third = _nth_tx_after(record, msg, t, nth)
         if third is None:
             return [not_judged(check, f"{base}: fewer than three bad {msg} frames were sent", "ms")]
+        # the next frame of the window is a fourth rejection: the fault must come before it
+        fourth = _nth_tx_after(record, msg, t, nth + 1)
+        windows = [w for w in fault_windows(record, msg) if w[0] == t]
+        if fourth is not None and windows and fourth >= windows[0][1] - FAULT_WINDOW_MARGIN_S:
+            fourth = None
         return _disable_and_report(
-            record, check, base, "REQ-SAFE-009", t, third, FaultCode.E2E, f"the third bad {msg}"
-        )
+            record, check, base, "REQ-SAFE-009", t, third, FaultCode.E2E, f"the third bad {msg}",
+            before=(fourth, f"the fourth bad {msg}") if fourth is not None else None,
+        )  # fmt: skip
     if kind in ("drop", "silence") and to_controller and group == "status" and msg:
         last = _last_tx(record, msg, t)
         return _detect_and_stop(
@@ -486,14 +494,21 @@ def _disable_and_report(
     t_from: float,
     fault: FaultCode,
     why: str,
+    before: tuple[float, str] | None = None,
 ) -> list[CheckResult]:
     """An immediate fault: every servo drive commanded off (``rid``) and the fault reported
-    (REQ-SAFE-002), both timed from ``t_from`` (the frame that made the fault)."""
+    (REQ-SAFE-002), both timed from ``t_from`` (the frame that made the fault).
+
+    ``before``: a later frame the disable must precede (the fourth bad frame in a row: a
+    firmware that waits for it tolerates more than the requirement allows, however fast)."""
     rep = _first_state(record, t_ev, (State.FAULT,), fault)
+    t_off = _all_disabled_at(record, t_from, SERVO_AXES, False)
+    extra, ok = "", True
+    if before is not None and t_off is not None and t_off > before[0] + 1e-9:
+        extra, ok = f"; only after {before[1]} at t={before[0]:.3f} s", False
     return [
-        _timed(check, record, f"{base}.disable", rid, t_from,
-               _all_disabled_at(record, t_from, SERVO_AXES, False),
-               "all six drives commanded off", why),
+        _timed(check, record, f"{base}.disable", rid, t_from, t_off,
+               "all six drives commanded off", why, extra, ok),
         _timed(check, record, f"{base}.report", "REQ-SAFE-002", t_from, rep[0] if rep else None,
                f"fault {fault.name.lower()} reported", why,
                _change(record, t_ev) if rep is None else ""),

@@ -81,12 +81,15 @@ def state_machine(record: RunRecord, check: Check) -> CheckResult:
         for enum, v in ((State, st), (Mode, md), (FaultCode, fc)):
             if v not in enum._value2member_map_:
                 bad.append((t, f"{enum.__name__} {v} is in no DBC table"))
+        if fc != int(FaultCode.NONE) and st in _NO_FAULT:
+            bad.append((t, f"{state_name(st)} with fault {_name(FaultCode, fc)}"))
         if i and st in State._value2member_map_:
             prev = int(tl.state[i - 1])
             known = prev in State._value2member_map_
             if prev != st and known and State(st) not in allowed.get(State(prev), set()):
                 bad.append((t, f"{state_name(prev)} -> {state_name(st)}"))
     bad.extend(_modes_while_running(record))
+    bad.extend(_uncommanded(record))
     bad.sort()
     if bad:
         return result(
@@ -109,6 +112,46 @@ def state_machine(record: RunRecord, check: Check) -> CheckResult:
         f"state_machine: {len(tl)} Controller_State frames, {changes} state change(s), "
         "all along the state machine",
     )
+
+
+#: states whose fault code must be none (RESET clears it; a stop toward fault may carry it)
+_NO_FAULT = frozenset(int(s) for s in (State.IDLE, State.SETUP, State.READY, State.RUNNING))
+
+#: state changes only a console command makes: the command the controller must have accepted
+#: since the state before it began (a RESET to leave a latch, a SETUP, a START, ...)
+COMMANDED = {
+    (State.FAULT, State.IDLE): Command.RESET,
+    (State.ESTOP_LATCHED, State.IDLE): Command.RESET,
+    (State.IDLE, State.SETUP): Command.SETUP,
+    (State.READY, State.SETUP): Command.SETUP,
+    (State.READY, State.RUNNING): Command.START,
+    (State.SETUP, State.IDLE): Command.STOP,
+}
+
+
+def _uncommanded(record: RunRecord) -> list[tuple[float, str]]:
+    """State changes of :data:`COMMANDED` with no accepted command of their kind since the
+    previous state change (e.g. leaving estop_latched when the button is released, no RESET)."""
+    tl = record.timeline
+    changes = np.flatnonzero(np.diff(tl.state)) + 1
+    if not changes.size:
+        return []
+    accepted: dict[int, np.ndarray] = {}
+    for c in set(COMMANDED.values()):
+        accepted[int(c)] = np.array([e.t_s for e in record.accepted_commands(int(c))])
+    out: list[tuple[float, str]] = []
+    since = float(tl.t_s[0]) - 1.0
+    for i in changes.tolist():
+        prev, st, t = int(tl.state[i - 1]), int(tl.state[i]), float(tl.t_s[i])
+        known = prev in State._value2member_map_ and st in State._value2member_map_
+        cmd = COMMANDED.get((State(prev), State(st))) if known else None
+        if cmd is not None:
+            times = accepted[int(cmd)]
+            if not np.any((times > since - 1e-9) & (times <= t + 1e-9)):
+                out.append((t, f"{state_name(prev)} -> {state_name(st)} with no accepted "
+                               f"{cmd.name} since t={max(since, 0.0):.3f} s"))  # fmt: skip
+        since = float(tl.t_s[i - 1])
+    return out
 
 
 def _modes_while_running(record: RunRecord) -> list[tuple[float, str]]:

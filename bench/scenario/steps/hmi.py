@@ -59,7 +59,10 @@ SCHEMA = {
             "enum": ["setup", "start", "stop", "reset"],
             "description": "the HMI session command",
         },
-        "mode": {"$ref": "#/$defs/mode"},
+        "mode": {
+            "anyOf": [{"$ref": "#/$defs/mode"}, {"const": "none"}],
+            "description": "the training mode; none sends Mode 0 (START must then be refused)",
+        },
         "speed": {
             "type": "number",
             "exclusiveMinimum": 0,
