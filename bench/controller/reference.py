@@ -63,7 +63,6 @@ from bench.kinematics.session import (
     CrawlPlan,
     quintic_integral_at,
     quintic_move_time,
-    quintic_step,
     quintic_step_at,
 )
 from bench.kinematics.single import (
@@ -76,7 +75,14 @@ from bench.kinematics.single import (
     joint_velocity_one,
 )
 from bench.plant.api import SERVO_AXES, SIDES
-from bench.protocol import DriveCommand, DriveState, SetupCommand, StepperCommand
+from bench.protocol import (
+    DriveCommand,
+    DriveState,
+    SetupCommand,
+    SetupState,
+    StepperCommand,
+    StepperState,
+)
 
 log = logging.getLogger(__name__)
 
@@ -92,6 +98,7 @@ _STATUS_AXIS = {f"{node}_Status": axis for axis, node in AXIS_NODE.items()}
 _SETPOINT_MSG = {axis: f"{node}_Setpoint" for axis, node in AXIS_NODE.items()}
 _ENABLE_OPERATION = int(DriveCommand.ENABLE_OPERATION)
 _DRIVE_FAULT = int(DriveState.FAULT)
+_FAULTED_STATES = (State.FAULT, State.ESTOP_LATCHED, State.BOOT)  # every drive commanded off
 _ENABLED_STATES = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
 MODES = {
     Mode.PASSIVE_SYNC,
@@ -118,6 +125,7 @@ class ControllerConfig:
     approach_accel: float = 0.2  # m/s^2
     approach_speed_rot: float = 0.5  # rad/s (grip rotation)
     approach_accel_rot: float = 1.0  # rad/s^2
+    fault_reset_timeout_s: float = 0.5  # SETUP after RESET: how long a drive may stay in FAULT
     joint_speed_limit_rad_s: float = 1.5  # patient joints, on every crawl setpoint
     max_accel_m_s2: float = 5.0  # handle axes, setpoint to setpoint
     max_accel_rad_s2: float = 30.0
@@ -177,6 +185,10 @@ class ReferenceController:
         self.estop = False
         self.setup_meas: SetupPose | None = None
         self.stepper_pos = 0.0
+        #: the stepper's and the setup actuators' last reported state (a fault is reset after
+        #: RESET on a rising edge: every other frame while it lasts, see _node_fault_reset)
+        self.node_state = {"TailStepper": 0, "SetupActuators": 0}
+        self._reset_phase = {"TailStepper": False, "SetupActuators": False}
         self.e2e_in_row: dict[str, int] = {}
         self.start_t = self.clock.now_s
         self.reply: dict[str, float] = {"Command": 0, "Accepted": 0, "Reason": 0, "Sequence": 0}
@@ -287,8 +299,10 @@ class ReferenceController:
             self.force[side] = (v["Fx"], v["Fz"])
         elif name == "Setup_Status":
             self.setup_meas = SetupPose(v["BedLift"], v["SupportHeight"], v["SupportForeAft"])
+            self.node_state["SetupActuators"] = int(v["State"])
         elif name == "TailStepper_Status":
             self.stepper_pos = v["Position"]
+            self.node_state["TailStepper"] = int(v["State"])
         elif name == "Hmi_SessionCommand":
             self._on_session(v)
         elif name in HMI_ROM.values():
@@ -341,15 +355,29 @@ class ReferenceController:
             log.info("controller: %s refused in %s: %s", cmd.name, before.name, out.detail)
             return
         if cmd is Command.SETUP:
-            self._begin_setup(now)
+            if self._drive_in_fault():  # right after RESET: reset them first, then move
+                self._setup_wait_t = now
+            else:
+                self._begin_setup(now)
         elif cmd is Command.START:
             self._begin_session(now, mode)
         elif cmd is Command.STOP:
             self._begin_stop(now)
         elif cmd is Command.RESET:
             self._fault_reset_cycles = 4
-            self.motion = None
-            self.plan = self.bend = None
+            self._forget_session()
+
+    def _forget_session(self) -> None:
+        """RESET: nothing of the session a fault cut short (its motion, plan, stop ramps and
+        last commanded velocities) may carry into the next SETUP."""
+        self.motion, self.motion_end = None, math.inf
+        self.plan = self.bend = None
+        self._bend_return = None
+        self._stop_pending = self._active_stopping = False
+        self.active_s = self.active_rate = 0.0
+        self._force_tare = None
+        self.setpoints = np.full(6, math.nan)
+        self.setpoint_vel = np.zeros(6)
 
     def _answer(self, raw: int, out: Outcome) -> None:
         self.reply = {
@@ -452,7 +480,7 @@ class ReferenceController:
 
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
             if not joint_space:
-                s, ds, _ = quintic_step((t - now) / dur)
+                s, ds, _ = quintic_step_at((t - now) / dur)
                 return start + (target - start) * s, (target - start) * (ds / dur)
             s1, ds1, _ = quintic_step_at((t - now) / dur)
             rate = ds1 / dur
@@ -477,6 +505,22 @@ class ReferenceController:
             pose, _ = plan.handle(np.array([0.0]), i)
             out.append(pose_to_axes(self.device, setup, pose[0]))
         return np.concatenate(out)
+
+    def _drive_in_fault(self) -> bool:
+        return any(d.state == _DRIVE_FAULT for d in self.drives.values())
+
+    def _await_drives(self, now: float) -> None:
+        """SETUP accepted while a drive still reported FAULT (its fault reset under way): start
+        the approach once every drive is out of FAULT, fault drive_fault if one stays in it."""
+        assert self._setup_wait_t is not None
+        if not self._drive_in_fault():
+            self._setup_wait_t = None
+            self._begin_setup(now)
+        elif now - self._setup_wait_t > self.cfg.fault_reset_timeout_s:
+            axis = next(a for a, d in self.drives.items() if d.state == _DRIVE_FAULT)
+            log.error("controller: %s still in FAULT after its fault reset", axis)
+            self._setup_wait_t = None
+            self.sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
 
     def _begin_setup(self, now: float) -> None:
         self.setup_pose = self.hmi.setup or SetupPose.default(self.device)
@@ -545,15 +589,18 @@ class ReferenceController:
             self.bend = None
             self._bend_return = (start, t0, dur)
         else:
-            self._decelerate(now)
+            self._decelerate(now, ramp_s)
 
-    def _decelerate(self, now: float) -> None:
+    def _decelerate(self, now: float, ramp_s: float | None = None) -> None:
+        """Bring an approach move to rest; a safety stop (``ramp_s``) within its ramp."""
         p0, v0 = self._current(), self.setpoint_vel.copy()
         dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
+        if ramp_s is not None:
+            dur = min(dur, ramp_s)
 
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
             u = min(max((t - now) / dur, 0.0), 1.0)
-            s, _, _ = quintic_step(u)
+            s, _, _ = quintic_step_at(u)
             integral = quintic_integral_at(u)
             return p0 + v0 * dur * (u - integral), v0 * (1.0 - s)
 
@@ -587,12 +634,13 @@ class ReferenceController:
             if last is not None and now - last > self.cfg.node_timeout_s:
                 self._lost(f"{node} heartbeat", now)
                 sm.fail(FaultCode.DRIVE_HEARTBEAT)
+        waiting = self._setup_wait_t is not None and sm.state is State.SETUP
         for axis, d in self.drives.items():
             late = d.status_t is not None and now - d.status_t > self.cfg.status_timeout_s
             if late and sm.moving:
                 self._lost(f"{axis} status", now)
                 sm.fail(FaultCode.DRIVE_HEARTBEAT)
-            if d.state == _DRIVE_FAULT and sm.state in _ENABLED_STATES:
+            if d.state == _DRIVE_FAULT and sm.state in _ENABLED_STATES and not waiting:
                 log.error("controller: %s in FAULT (code %d)", axis, d.fault)
                 sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
         peak = max(math.hypot(*f) for f in self.force.values())
@@ -617,6 +665,11 @@ class ReferenceController:
         if st is State.STOPPING and self._stop_pending:
             self._begin_stop(now, self.cfg.safety_ramp_s)
             self._stop_pending = False
+        if self._setup_wait_t is not None:
+            if st is State.SETUP:
+                self._await_drives(now)
+            else:  # stopped, faulted or e-stopped while waiting
+                self._setup_wait_t = None
         arrived = self.motion is not None and now >= self.motion_end
         if st is State.SETUP and arrived and self._setup_reached():
             sm.event(Event.SETUP_DONE)
@@ -653,6 +706,7 @@ class ReferenceController:
 
     _stop_pending = False
     _boot_warned = False
+    _setup_wait_t: float | None = None  # when SETUP began waiting for drives left in FAULT
     _bend_return: tuple[float, float, float] | None = None
 
     def _setup_reached(self) -> bool:
@@ -803,17 +857,29 @@ class ReferenceController:
     # ---------------------------------------------------------------------------- send
     def _drive_command(self, d: DriveIn) -> int:
         st = self.sm.state
+        if st in _FAULTED_STATES:  # never a fault reset while faulted (REQ-SAFE-011)
+            return int(DriveCommand.DISABLE_VOLTAGE)
         if self._fault_reset_cycles > 0:
             return int(DriveCommand.FAULT_RESET)
-        if st is State.IDLE and d.state == DriveState.FAULT:
-            # a drive left in FAULT (after an e-stop, say): reset it on a rising edge
-            odd = (self.clock.now_ns // self._cycle_ns) % 2
-            return int(DriveCommand.FAULT_RESET if odd else DriveCommand.DISABLE_VOLTAGE)
-        if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT, State.IDLE):
+        if st is State.IDLE or (st is State.SETUP and self._setup_wait_t is not None):
+            if d.state == DriveState.FAULT:
+                # a drive left in FAULT (after an e-stop, say): reset it on a rising edge
+                odd = (self.clock.now_ns // self._cycle_ns) % 2
+                return int(DriveCommand.FAULT_RESET if odd else DriveCommand.DISABLE_VOLTAGE)
             return int(DriveCommand.DISABLE_VOLTAGE)
         if d.state == DriveState.SWITCH_ON_DISABLED:
             return int(DriveCommand.SHUTDOWN)
         return int(DriveCommand.ENABLE_OPERATION)
+
+    def _node_fault_reset(self, node: str, fault_state: int) -> bool:
+        """Whether this frame to the stepper or the setup actuators is a FaultReset: every
+        other frame while the node reports its fault (a rising edge each time), outside fault
+        and e-stop (the caller's check)."""
+        if self.node_state[node] != fault_state:
+            self._reset_phase[node] = False
+            return False
+        self._reset_phase[node] = not self._reset_phase[node]
+        return self._reset_phase[node]
 
     def _reply_values(self) -> dict[str, float]:
         return self.reply
@@ -854,6 +920,7 @@ class ReferenceController:
                 vff = 0.0
                 p = d.position if math.isfinite(d.position) else p
                 self.setpoints[i] = math.nan  # re-enable bumpless, from the measured position
+                self.setpoint_vel[i] = 0.0  # and from rest: a disabled drive does not follow
             values = {"Command": cmd, "Position": p, "VelocityFF": vff, "TorqueLimit": 100}
             name = _SETPOINT_MSG[axis]
             self._safe_send(name, clip(name, values))
@@ -900,13 +967,15 @@ class ReferenceController:
             target = float(ang[0]) * (1 if self.hmi.bend_rad >= 0 else -1)
         elif self._bend_return is not None:
             start, t0, dur = self._bend_return
-            s, _, _ = quintic_step((self._now() - t0) / dur)
+            s, _, _ = quintic_step_at((self._now() - t0) / dur)
             target = start * (1.0 - float(s))
         else:
             target = self.stepper_pos if st in (State.FAULT, State.ESTOP_LATCHED) else 0.0
         if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT):
             cmd = StepperCommand.DISABLE
-        elif self._fault_reset_cycles > 0:
+        elif self._fault_reset_cycles > 0 or self._node_fault_reset(
+            "TailStepper", int(StepperState.FAULT)
+        ):
             cmd = StepperCommand.FAULT_RESET
         else:
             cmd = StepperCommand.ENABLE
@@ -917,7 +986,10 @@ class ReferenceController:
         p = self.setup_pose
         moving = self.sm.state in (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
         cmd = SetupCommand.MOVE if moving else SetupCommand.STOP
-        if self._fault_reset_cycles > 0:
+        if self.sm.state not in _FAULTED_STATES and (
+            self._fault_reset_cycles > 0
+            or self._node_fault_reset("SetupActuators", int(SetupState.FAULT))
+        ):
             cmd = SetupCommand.FAULT_RESET
         return {"Command": int(cmd), "BedLift": p.bed_lift, "SupportHeight": p.support_height,
                 "SupportForeAft": p.support_fore_aft}  # fmt: skip
