@@ -99,6 +99,8 @@ _SETPOINT_MSG = {axis: f"{node}_Setpoint" for axis, node in AXIS_NODE.items()}
 _ENABLE_OPERATION = int(DriveCommand.ENABLE_OPERATION)
 _DRIVE_FAULT = int(DriveState.FAULT)
 _FAULTED_STATES = (State.FAULT, State.ESTOP_LATCHED, State.BOOT)  # every drive commanded off
+#: a node left in its fault is reset before the machine is set up again, never during a session
+_RESETTING_STATES = (State.IDLE, State.SETUP)
 _ENABLED_STATES = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
 MODES = {
     Mode.PASSIVE_SYNC,
@@ -873,8 +875,8 @@ class ReferenceController:
 
     def _node_fault_reset(self, node: str, fault_state: int) -> bool:
         """Whether this frame to the stepper or the setup actuators is a FaultReset: every
-        other frame while the node reports its fault (a rising edge each time), outside fault
-        and e-stop (the caller's check)."""
+        other frame while the node reports its fault (a rising edge each time), in idle and
+        setup only (the caller's check)."""
         if self.node_state[node] != fault_state:
             self._reset_phase[node] = False
             return False
@@ -973,8 +975,9 @@ class ReferenceController:
             target = self.stepper_pos if st in (State.FAULT, State.ESTOP_LATCHED) else 0.0
         if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT):
             cmd = StepperCommand.DISABLE
-        elif self._fault_reset_cycles > 0 or self._node_fault_reset(
-            "TailStepper", int(StepperState.FAULT)
+        elif self._fault_reset_cycles > 0 or (
+            st in _RESETTING_STATES
+            and self._node_fault_reset("TailStepper", int(StepperState.FAULT))
         ):
             cmd = StepperCommand.FAULT_RESET
         else:
@@ -986,9 +989,13 @@ class ReferenceController:
         p = self.setup_pose
         moving = self.sm.state in (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
         cmd = SetupCommand.MOVE if moving else SetupCommand.STOP
-        if self.sm.state not in _FAULTED_STATES and (
+        st = self.sm.state
+        if st not in _FAULTED_STATES and (
             self._fault_reset_cycles > 0
-            or self._node_fault_reset("SetupActuators", int(SetupState.FAULT))
+            or (
+                st in _RESETTING_STATES
+                and self._node_fault_reset("SetupActuators", int(SetupState.FAULT))
+            )
         ):
             cmd = SetupCommand.FAULT_RESET
         return {"Command": int(cmd), "BedLift": p.bed_lift, "SupportHeight": p.support_height,
