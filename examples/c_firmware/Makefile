@@ -48,9 +48,12 @@ STAMP := $(BUILD)/obj/flags
 .PHONY: all clean FORCE
 all: $(BUILD)/libtrainer_fw.so $(BUILD)/trainer_fw
 
-$(GEN)/trainer.c $(GEN)/trainer.h: $(DBC)
+$(GEN)/trainer.c $(GEN)/trainer.h: $(DBC) Makefile
 	@mkdir -p $(GEN)
 	$(PYTHON) -m cantools generate_c_source --use-round --database-name trainer $(DBC) -o $(GEN)
+	@# a value halfway between two raw steps goes to the even one, as in the bench's codec and
+	@# cantools' (Python's round); C's round() goes away from zero, rint() is round-half-even
+	sed -i 's/\bround(/rint(/g' $(GEN)/trainer.c
 
 $(GEN)/fw_device.h $(GEN)/fw_dbc.h $(GEN)/fw_rx_table.c: tools/gen_config.py $(DBC) $(DEVICE)
 	@mkdir -p $(GEN)

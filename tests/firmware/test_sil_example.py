@@ -43,6 +43,7 @@ PARAMS = {
     "FW_APPROACH_ACCEL": "approach_accel",
     "FW_APPROACH_SPEED_ROT": "approach_speed_rot",
     "FW_APPROACH_ACCEL_ROT": "approach_accel_rot",
+    "FW_FAULT_RESET_TIMEOUT_S": "fault_reset_timeout_s",
     "FW_JOINT_SPEED_LIMIT_RAD_S": "joint_speed_limit_rad_s",
     "FW_MAX_ACCEL_M_S2": "max_accel_m_s2",
     "FW_MAX_ACCEL_RAD_S2": "max_accel_rad_s2",

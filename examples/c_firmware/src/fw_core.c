@@ -22,8 +22,9 @@
 enum { DRIVE_DISABLE_VOLTAGE = 0, DRIVE_SHUTDOWN = 1, DRIVE_ENABLE_OPERATION = 3,
        DRIVE_FAULT_RESET = 5 };
 enum { DRIVE_SWITCH_ON_DISABLED = 1, DRIVE_STATE_FAULT = 7 };
-enum { STEPPER_DISABLE = 0, STEPPER_ENABLE = 1, STEPPER_FAULT_RESET = 3 };
-enum { SETUP_STOP = 0, SETUP_MOVE = 1, SETUP_FAULT_RESET = 2 };
+enum { STEPPER_DISABLE = 0, STEPPER_ENABLE = 1, STEPPER_FAULT_RESET = 3, STEPPER_STATE_FAULT = 3 };
+enum { SETUP_STOP = 0, SETUP_MOVE = 1, SETUP_FAULT_RESET = 2, SETUP_STATE_FAULT = 3 };
+enum { NODE_TAIL_STEPPER = 0, NODE_SETUP_ACTUATORS = 1 }; /* fw->node_state, reset_phase */
 enum { NODE_BOOT = 0, NODE_OPERATIONAL = 5 };
 
 /* the cyclic messages, in the order they are sent after the setpoints */
@@ -385,7 +386,8 @@ static void begin_session(struct fw *fw, double now, enum fw_mode mode)
     fw->motion_end = fw->plan_t0 + fw_plan_duration(&fw->plan);
 }
 
-static void decelerate(struct fw *fw, double now)
+/* Bring an approach move to rest; a safety stop (ramp_s >= 0) within its ramp. */
+static void decelerate(struct fw *fw, double now, double ramp_s)
 {
     struct fw_motion *m = &fw->motion;
     double most = 0.0;
@@ -405,6 +407,9 @@ static void decelerate(struct fw *fw, double now)
     }
     m->t0 = now;
     m->dur = fw_max(0.2, most / FW_APPROACH_ACCEL);
+    if (ramp_s >= 0.0) {
+        m->dur = fw_min(m->dur, ramp_s);
+    }
     m->kind = FW_MOTION_DECEL;
     fw->motion_end = now + m->dur;
     fw->has_plan = 0;
@@ -427,7 +432,7 @@ static void begin_stop(struct fw *fw, double now, double ramp_s)
                                                                 1e-6));
         fw->has_bend = 0;
     } else {
-        decelerate(fw, now);
+        decelerate(fw, now, ramp_s);
     }
 }
 
@@ -459,6 +464,38 @@ static int session_problem(const struct fw *fw, enum fw_mode mode)
              fw->hmi.bend_rad <= DEV_TAIL_BEND_MAX_RAD);
 }
 
+/* RESET: nothing of the session a fault cut short (its motion, plan, stop ramps and last
+   commanded velocities) may carry into the next SETUP. */
+static void forget_session(struct fw *fw)
+{
+    int i;
+    fw->motion.kind = FW_MOTION_NONE;
+    fw->motion_end = INFINITY;
+    fw->has_plan = 0;
+    fw->has_bend = 0;
+    fw->bend_return = 0;
+    fw->stop_pending = 0;
+    fw->active_stopping = 0;
+    fw->active_s = 0.0;
+    fw->active_rate = 0.0;
+    fw->has_tare = 0;
+    for (i = 0; i < FW_AXES; i++) {
+        fw->setpoints[i] = NAN;
+        fw->setpoint_vel[i] = 0.0;
+    }
+}
+
+static int drive_in_fault(const struct fw *fw)
+{
+    int i;
+    for (i = 0; i < FW_AXES; i++) {
+        if (fw->drives[i].state == DRIVE_STATE_FAULT) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static void command(struct fw *fw, int raw, double now)
 {
     enum fw_mode mode;
@@ -480,7 +517,12 @@ static void command(struct fw *fw, int raw, double now)
     }
     switch (raw) {
     case FW_CMD_SETUP:
-        begin_setup(fw, now);
+        if (drive_in_fault(fw)) { /* right after RESET: reset them first, then move */
+            fw->setup_waiting = 1;
+            fw->setup_wait_t = now;
+        } else {
+            begin_setup(fw, now);
+        }
         break;
     case FW_CMD_START:
         begin_session(fw, now, mode);
@@ -490,9 +532,7 @@ static void command(struct fw *fw, int raw, double now)
         break;
     case FW_CMD_RESET:
         fw->fault_reset_cycles = FW_FAULT_RESET_CYCLES;
-        fw->motion.kind = FW_MOTION_NONE;
-        fw->has_plan = 0;
-        fw->has_bend = 0;
+        forget_session(fw);
         break;
     default:
         break;
@@ -600,12 +640,14 @@ static void on_frame(struct fw *fw, const struct fw_frame *f, double now)
         fw->setup_meas.support_fore_aft =
             trainer_setup_status_support_fore_aft_decode(m.support_fore_aft);
         fw->setup_seen = 1;
+        fw->node_state[NODE_SETUP_ACTUATORS] = m.state;
         return;
     }
     case TRAINER_TAIL_STEPPER_STATUS_FRAME_ID: {
         struct trainer_tail_stepper_status_t m;
         trainer_tail_stepper_status_unpack(&m, f->data, f->len);
         fw->stepper_pos = trainer_tail_stepper_status_position_decode(m.position);
+        fw->node_state[NODE_TAIL_STEPPER] = m.state;
         return;
     }
     case TRAINER_HMI_SESSION_COMMAND_FRAME_ID:
@@ -654,7 +696,7 @@ static void monitor(struct fw *fw, double now)
 {
     struct fw_sm *sm = &fw->sm;
     double peak;
-    int i, over;
+    int i, over, waiting;
     if (fw->estop && sm->state != FW_ESTOP_LATCHED) {
         fw_sm_event(sm, FW_EV_ESTOP_PRESSED);
     } else if (!fw->estop && sm->estop_pressed) {
@@ -681,13 +723,15 @@ static void monitor(struct fw *fw, double now)
             fw_sm_fail(sm, FW_FAULT_DRIVE_HEARTBEAT, 1);
         }
     }
+    /* a drive still in FAULT while SETUP waits for its reset is no new fault */
+    waiting = fw->setup_waiting && sm->state == FW_SETUP;
     for (i = 0; i < FW_AXES; i++) {
         const struct fw_drive_in *d = &fw->drives[i];
         int late = d->seen && now - d->status_t > FW_STATUS_TIMEOUT_S;
         if (late && fw_sm_moving(sm)) {
             fw_sm_fail(sm, FW_FAULT_DRIVE_HEARTBEAT, 1);
         }
-        if (d->state == DRIVE_STATE_FAULT &&
+        if (d->state == DRIVE_STATE_FAULT && !waiting &&
             (sm->state == FW_SETUP || sm->state == FW_READY || sm->state == FW_RUNNING ||
              sm->state == FW_STOPPING)) {
             fw_sm_fail(sm, FW_FAULT_DRIVE_FAULT, 0);
@@ -869,6 +913,19 @@ static void crawl_progress(struct fw *fw, double tau)
     fw->phase = fw_mod(tau / fw->plan.period_s, 1.0);
 }
 
+/* SETUP accepted while a drive still reported FAULT (its fault reset under way): start the
+   approach once every drive is out of FAULT, fault drive_fault if one stays in it. */
+static void await_drives(struct fw *fw, double now)
+{
+    if (!drive_in_fault(fw)) {
+        fw->setup_waiting = 0;
+        begin_setup(fw, now);
+    } else if (now - fw->setup_wait_t > FW_FAULT_RESET_TIMEOUT_S) {
+        fw->setup_waiting = 0;
+        fw_sm_fail(&fw->sm, FW_FAULT_DRIVE_FAULT, 0);
+    }
+}
+
 static void control(struct fw *fw, double now)
 {
     struct fw_sm *sm = &fw->sm;
@@ -877,6 +934,13 @@ static void control(struct fw *fw, double now)
     if (st == FW_STOPPING && fw->stop_pending) {
         begin_stop(fw, now, FW_SAFETY_RAMP_S);
         fw->stop_pending = 0;
+    }
+    if (fw->setup_waiting) {
+        if (st == FW_SETUP) {
+            await_drives(fw, now);
+        } else { /* stopped, faulted or e-stopped while waiting */
+            fw->setup_waiting = 0;
+        }
     }
     arrived = fw->motion.kind != FW_MOTION_NONE && now >= fw->motion_end;
     if (st == FW_SETUP && arrived && setup_reached(fw)) {
@@ -996,15 +1060,18 @@ static int next_counter(struct fw *fw, int index)
 static int drive_command(const struct fw *fw, const struct fw_drive_in *d)
 {
     enum fw_state st = fw->sm.state;
+    if (st == FW_FAULT || st == FW_ESTOP_LATCHED || st == FW_BOOT) {
+        return DRIVE_DISABLE_VOLTAGE; /* never a fault reset while faulted (REQ-SAFE-011) */
+    }
     if (fw->fault_reset_cycles > 0) {
         return DRIVE_FAULT_RESET;
     }
-    if (st == FW_IDLE && d->state == DRIVE_STATE_FAULT) {
-        /* a drive left in FAULT (after an e-stop, say): reset it on a rising edge */
-        int odd = (int)((fw->now_us / FW_PERIOD_US) % 2);
-        return odd ? DRIVE_FAULT_RESET : DRIVE_DISABLE_VOLTAGE;
-    }
-    if (st == FW_FAULT || st == FW_ESTOP_LATCHED || st == FW_BOOT || st == FW_IDLE) {
+    if (st == FW_IDLE || (st == FW_SETUP && fw->setup_waiting)) {
+        if (d->state == DRIVE_STATE_FAULT) {
+            /* a drive left in FAULT (after an e-stop, say): reset it on a rising edge */
+            int odd = (int)((fw->now_us / FW_PERIOD_US) % 2);
+            return odd ? DRIVE_FAULT_RESET : DRIVE_DISABLE_VOLTAGE;
+        }
         return DRIVE_DISABLE_VOLTAGE;
     }
     if (d->state == DRIVE_SWITCH_ON_DISABLED) {
@@ -1030,6 +1097,7 @@ static void send_setpoints(struct fw *fw)
             vff = 0.0;
             p = isfinite(d->position) ? d->position : p;
             fw->setpoints[i] = NAN; /* re-enable bumpless, from the measured position */
+            fw->setpoint_vel[i] = 0.0; /* and from rest: a disabled drive does not follow */
         }
         switch (i) {
         case 0: SETPOINT(fw, left_handle_x_setpoint, LEFT_HANDLE_X_SETPOINT, cmd, p, vff); break;
@@ -1127,6 +1195,25 @@ static void send_version(struct fw *fw)
     SEND(fw, protocol_version, PROTOCOL_VERSION, m);
 }
 
+/* A node left in its fault is reset before the machine is set up again, never in a session. */
+static int resetting_state(enum fw_state st)
+{
+    return st == FW_IDLE || st == FW_SETUP;
+}
+
+/* Whether this frame to the stepper or the setup actuators is a FaultReset: every other
+   frame while the node reports its fault (a rising edge each time), in idle and setup only
+   (the caller's check). */
+static int node_fault_reset(struct fw *fw, int node, int fault_state)
+{
+    if (fw->node_state[node] != fault_state) {
+        fw->reset_phase[node] = 0;
+        return 0;
+    }
+    fw->reset_phase[node] = !fw->reset_phase[node];
+    return fw->reset_phase[node];
+}
+
 static void send_stepper(struct fw *fw, double now)
 {
     struct trainer_tail_stepper_command_t m;
@@ -1145,7 +1232,9 @@ static void send_stepper(struct fw *fw, double now)
     }
     if (st == FW_FAULT || st == FW_ESTOP_LATCHED || st == FW_BOOT) {
         cmd = STEPPER_DISABLE;
-    } else if (fw->fault_reset_cycles > 0) {
+    } else if (fw->fault_reset_cycles > 0 ||
+               (resetting_state(st) &&
+                node_fault_reset(fw, NODE_TAIL_STEPPER, STEPPER_STATE_FAULT))) {
         cmd = STEPPER_FAULT_RESET;
     } else {
         cmd = STEPPER_ENABLE;
@@ -1171,7 +1260,10 @@ static void send_setup(struct fw *fw)
     int cmd, ok_ = 1;
     int moving = st == FW_SETUP || st == FW_READY || st == FW_RUNNING || st == FW_STOPPING;
     cmd = moving ? SETUP_MOVE : SETUP_STOP;
-    if (fw->fault_reset_cycles > 0) {
+    if (st != FW_FAULT && st != FW_ESTOP_LATCHED && st != FW_BOOT &&
+        (fw->fault_reset_cycles > 0 ||
+         (resetting_state(st) &&
+          node_fault_reset(fw, NODE_SETUP_ACTUATORS, SETUP_STATE_FAULT)))) {
         cmd = SETUP_FAULT_RESET;
     }
     trainer_setup_command_init(&m);

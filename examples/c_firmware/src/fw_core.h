@@ -112,6 +112,10 @@ struct fw {
     int setup_seen;
     struct fw_setup_pose setup_meas;
     double stepper_pos;
+    /* the stepper's and the setup actuators' last reported state, and whether the last frame
+       to each while it reported its fault was a FaultReset (every other one: rising edges) */
+    int node_state[2];
+    int reset_phase[2];
     /* end-to-end state per message: bad frames in a row, last counter seen, next counter */
     int e2e_in_row[FW_MESSAGES];
     int rx_last[FW_MESSAGES];
@@ -144,6 +148,8 @@ struct fw {
     double peak_force;
     int over_cap;
     int stop_pending;
+    int setup_waiting; /* SETUP accepted while a drive reported FAULT: waiting for its reset */
+    double setup_wait_t;
     double speed_limit[FW_AXES], accel_limit[FW_AXES];
     /* frames in and out */
     struct fw_frame rxq[FW_RX_QUEUE];

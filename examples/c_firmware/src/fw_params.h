@@ -31,6 +31,7 @@
 #define FW_ACTIVE_MASS_KG 4.0        /* active mode: virtual mass along the path */
 #define FW_ACTIVE_DEAD_BAND_N 5.0
 #define FW_FAULT_RESET_CYCLES 4      /* cycles of FAULT_RESET to the nodes after RESET */
+#define FW_FAULT_RESET_TIMEOUT_S 0.5 /* SETUP after RESET: how long a drive may stay in FAULT */
 #define FW_TORQUE_LIMIT_PCT 100.0    /* setpoint torque limit */
 #define FW_STEPPER_MAX_VELOCITY 10.0 /* asked of the tail stepper (clipped to the DBC's max) */
 #define FW_DEFAULT_REPETITIONS 10000 /* a session with Repetitions = 0 runs until STOP */
