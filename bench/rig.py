@@ -76,7 +76,10 @@ class BenchRig:
         node_config: NodeConfig | None = None,
         gui: bool = False,
         patient_model: str | None = None,
+        sensor_noise: bool = False,
     ) -> None:
+        """``seed`` seeds the plant's random parts; ``sensor_noise`` turns on the handle force
+        sensors' Gaussian noise (``handle_force_noise_N`` of the device), drawn from it."""
         if clock not in CLOCKS:
             raise BenchError(f"unknown clock '{clock}' (clocks: {', '.join(CLOCKS)})")
         from bench.firmware import is_lockstep
@@ -94,8 +97,9 @@ class BenchRig:
         self._opened: list[Any] = []
         try:
             self.plant = plant or make_plant(
-                "pybullet", self.device, seed=seed, gui=gui, patient_model=patient_model
-            )
+                "pybullet", self.device, seed=seed, gui=gui, patient_model=patient_model,
+                noise=sensor_noise,
+            )  # fmt: skip
             self._opened.append(self.plant)
             self.injector = FaultInjector(self.binding.codec)
             self.recorder = Recorder(log_path) if log_path is not None else None

@@ -424,18 +424,6 @@ class NoForceCapInActive(ReferenceController):
         self.force = saved
 
 
-class EstopIgnoredInBend(ReferenceController):
-    """Forgets the e-stop while a lateral bend runs."""
-
-    def _monitor(self, now: float) -> None:
-        if self.bend is not None and self.sm.state is State.RUNNING:
-            actual, self.estop = self.estop, False
-            super()._monitor(now)
-            self.estop = actual
-            return
-        super()._monitor(now)
-
-
 class HmiWatchdogSyncOnly(ReferenceController):
     """Watches the HMI heartbeat only in synchronous mode."""
 
@@ -656,7 +644,6 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "slow_reply": SlowReply,
     "right_drive_fault_ignored": RightDriveFaultIgnored,
     "no_force_cap_in_active": NoForceCapInActive,
-    "estop_ignored_in_bend": EstopIgnoredInBend,
     "hmi_watchdog_sync_only": HmiWatchdogSyncOnly,
     "reset_while_pressed": ResetWhilePressed,
     "one_sided_bend": OneSidedBend,

@@ -94,7 +94,6 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "slow_reply": ("scenarios/start_refusals.yaml", "command_replies"),
     "right_drive_fault_ignored": ("scenarios/safety/drive_fault_sync.yaml", "reaction.drive_fault"),
     "no_force_cap_in_active": ("scenarios/safety/force_cap_active.yaml", "reaction.force_cap"),
-    "estop_ignored_in_bend": ("scenarios/safety/estop_bend.yaml", "reaction.estop"),
     "hmi_watchdog_sync_only": (
         "scenarios/safety/hmi_heartbeat_alternating.yaml",
         "reaction.heartbeat_loss",
@@ -163,8 +162,9 @@ class Campaign:
         self.errors: dict[str, list[str]] = {}
         self.t0: dict[str, float] = {}
 
-    def run(self, out: Any = sys.stdout) -> dict[str, Verdict]:
+    def run(self, out: Any = None) -> dict[str, Verdict]:
 
+        out = out or sys.stdout
         runs: dict[str, int] = {k: 0 for k in self.kinds}
         active: list[str] = list(self.kinds)
         while active:

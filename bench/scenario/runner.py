@@ -249,6 +249,7 @@ class ScenarioRun:
             gui=self.gui,
             binding=self._binding(),
             patient_model=self.s.patient_model,
+            sensor_noise=True,  # the seed draws the force sensors' noise: seeds differ
         )
         self._rig = rig
         if self.s.entered is not None:
