@@ -454,9 +454,9 @@ class _Builder:
                 )
         used = []
         for st in built:
-            if isinstance(st, HmiStep) and st.command is Command.START:
-                if st.mode is not None and st.mode is not Mode.NONE:
-                    used.append(st.mode.name.lower())
+            start = isinstance(st, HmiStep) and st.command is Command.START
+            if start and st.mode is not None and st.mode is not Mode.NONE:  # type: ignore[attr-defined]
+                used.append(st.mode.name.lower())  # type: ignore[attr-defined]
             if isinstance(st, HmiStep) and st.rom is not None:
                 used.append("rom")
         return tuple(dict.fromkeys([*declared, *used]))
