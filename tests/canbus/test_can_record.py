@@ -78,3 +78,41 @@ def test_a_crash_loses_nothing_already_received(tmp_path: Path, vspec: str, suff
 def test_unsupported_format_is_an_error(tmp_path: Path) -> None:
     with pytest.raises(BusError, match="unsupported log format"):
         Recorder(tmp_path / "x.csvx")
+
+
+def _odd_frames() -> list[tuple[can.Message, float, bool]]:
+    """Standard, extended, remote, error and FD frames, one stamped before the first."""
+    return [
+        (can.Message(arbitration_id=0x30, data=bytes([0xDB, 0x10, 0, 0xFF]), is_extended_id=False),
+         0.001, True),
+        (can.Message(arbitration_id=0x18FF50E5, data=b"\x01\x02", is_extended_id=True), 0.002,
+         False),
+        (can.Message(arbitration_id=0x123, is_remote_frame=True, dlc=4, is_extended_id=False),
+         0.0005, True),
+        (can.Message(is_error_frame=True, arbitration_id=0, data=b"", is_extended_id=False), 1.5,
+         True),
+        (can.Message(arbitration_id=0x7, data=bytes(range(12)), is_fd=True, bitrate_switch=True,
+                     error_state_indicator=True, is_extended_id=False), 123.456789, False),
+        (can.Message(arbitration_id=0x711, data=b"", is_extended_id=False), 2.0, True),
+    ]  # fmt: skip
+
+
+def test_candump_writer_writes_python_cans_bytes(tmp_path: Path) -> None:
+    """The fast .log writer gives byte for byte what python-can's CanutilsLogWriter gives."""
+    ours, theirs = tmp_path / "ours.log", tmp_path / "theirs.log"
+    rec = Recorder(ours)
+    ref = can.Logger(theirs)
+    for msg, t, rx in _odd_frames():
+        rec.record(msg, t, is_rx=rx)
+        copy = can.Message(
+            timestamp=t, arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id,
+            is_remote_frame=msg.is_remote_frame, is_error_frame=msg.is_error_frame, dlc=msg.dlc,
+            data=msg.data, is_rx=rx, channel=0, is_fd=msg.is_fd,
+            bitrate_switch=msg.bitrate_switch, error_state_indicator=msg.error_state_indicator,
+            check=False,
+        )  # fmt: skip
+        ref.on_message_received(copy)
+    rec.close()
+    ref.stop()
+    assert ours.read_bytes() == theirs.read_bytes()
+    assert rec.frames == len(_odd_frames()) and rec.busy_s > 0.0
