@@ -11,7 +11,6 @@ import os
 import pkgutil
 import signal
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -122,39 +121,53 @@ def _report_dir(raw: str) -> Path:
     return d
 
 
-class _Progress:
-    """A one-line progress bar on stderr for runs longer than a few seconds of wall time."""
+#: the environment variable holding the default of ``bench run -j``
+JOBS_ENV = "BENCH_JOBS"
 
-    def __init__(self, label: str, enabled: bool) -> None:
-        self.label, self.enabled = label, enabled
-        self.start = time.monotonic()
-        self.shown = False
-        self._last = 0.0
 
-    def __call__(self, sim_s: float, limit_s: float) -> None:
-        now = time.monotonic()
-        if not self.enabled or now - self.start < 3.0 or now - self._last < 0.25:
-            return
-        self._last, self.shown = now, True
-        frac = min(sim_s / limit_s, 1.0) if limit_s > 0 else 0.0
-        bar = "#" * int(frac * 30)
-        print(f"\r{self.label[:40]:40s} [{bar:30s}] {sim_s:6.1f} s sim, "
-              f"{now - self.start:5.1f} s wall", end="", file=sys.stderr, flush=True)  # fmt: skip
+def _jobs(given: int | None) -> int:
+    """``-j N``, else ``$BENCH_JOBS``, else one per core."""
+    if given is None:
+        raw = os.environ.get(JOBS_ENV, "").strip()
+        if not raw:
+            return os.cpu_count() or 1
+        try:
+            given = int(raw)
+        except ValueError:
+            raise InputError(f"{JOBS_ENV}={raw!r}: expected a number of workers") from None
+    if given < 1:
+        raise InputError(f"-j {given}: expected at least one worker")
+    return given
 
-    def done(self) -> None:
-        if self.shown:
-            print(file=sys.stderr)
+
+def _expected_sim_s(report_dir: Path) -> dict[str, float]:
+    """Simulated seconds each scenario took when it last ran into ``report_dir`` (for the
+    progress bars), read before the new run writes over its report."""
+    from bench.report import read_report
+
+    if not (report_dir / "report.json").is_file():
+        return {}
+    try:
+        old = read_report(report_dir)
+    except InputError:
+        return {}
+    return {r.name: r.sim_time_s for r in old.results if r.sim_time_s > 0}
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from bench.campaign import Item, Progress, RunOptions, items_of, make_executor, parse_shard
+    from bench.campaign.items import in_shard
     from bench.report import Ending, ReportWriter, format_table, read_report
+    from bench.report.show import status_word
     from bench.scenario import validate_paths
-    from bench.scenario.runner import ScenarioRun
 
     _check_firmware_spec(args.firmware)
     _check_bus_spec(args.bus)
+    shard = parse_shard(args.shard) if args.shard is not None else None
+    jobs = _jobs(args.jobs)
     binding = _binding_file(args.binding)
-    v = validate_paths(args.paths, _overrides(args.param), max_sim_s=args.max_sim_s)
+    params = _overrides(args.param)
+    v = validate_paths(args.paths, params, max_sim_s=args.max_sim_s)
     for err in v.errors:
         print(err, file=sys.stderr)
     if v.errors:
@@ -173,48 +186,84 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 path=str(scn.path),
                 line=scn.line,
             )
+    scenarios = list(v.scenarios)
+    if shard is not None:
+        scenarios = [s for i, s in enumerate(scenarios) if in_shard(i, shard)]
     report_dir = _report_dir(args.report)
-    meta = {"bus": args.bus, "firmware": args.firmware, "clock": args.clock, "seed": args.seed}
+    items = items_of(scenarios, _expected_sim_s(report_dir))
+    meta = {"bus": args.bus, "firmware": args.firmware, "clock": args.clock, "seed": args.seed,
+            "shard": args.shard}  # fmt: skip
     writer = ReportWriter(
         report_dir, meta={k: v for k, v in meta.items() if v is not None}, video=args.video
     )
-    writer.plan(v.scenarios)
-    results = []
+    writer.plan(scenarios)
+    opts = RunOptions(
+        bus=args.bus,
+        firmware=args.firmware,
+        clock=args.clock,
+        seed=args.seed,
+        binding=str(binding) if binding is not None else None,
+        params=params,
+        max_sim_s=args.max_sim_s,
+        gui=args.gui,
+        settings=writer.settings,
+    )
+    if args.gui:
+        jobs = 1  # one window at a time
+    tty = sys.stderr.isatty() and sys.stdout.isatty()
+    progress = Progress(items, tty=tty, enabled=not args.quiet)
+    results: list[Any] = []
     interrupted = False
-    tty = sys.stderr.isatty()
     stop = _StopSignal()
     log_counts: _RunLog | None = None
+    by_index: dict[int, Item] = {i.index: i for i in items}
     try:
-        with stop, run_log(report_dir, args.verbose) as log_counts:
-            for scn in v.scenarios:
-                if stop.name:
-                    break
-                bar = _Progress(scn.full_id, tty and not args.quiet)
-                run = ScenarioRun(
-                    scn,
-                    bus=args.bus,
-                    firmware=args.firmware,
-                    clock=args.clock,
-                    seed=args.seed,
-                    report_dir=report_dir,
-                    progress=bar,
-                    gui=args.gui,
-                    binding=binding,
-                    sigterm=True,
-                )
-                out = run.run()
-                bar.done()
-                writer.add(out.result, out.series, record=out.record)
-                results.append(out.result)
-                _print_result(scn, out.result)
-                if out.result.ended is Ending.INTERRUPTED:
+        with stop, run_log(report_dir, args.verbose) as log_counts, progress:
+            executor = make_executor(
+                args.executor, jobs, progress=progress.update, scenarios=scenarios,
+                items=len(items),
+            )  # fmt: skip
+            with executor:
+                executor.start(items, opts, report_dir)
+                got: dict[int, Any] = {}
+                next_index = 0
+                stopping = False
+                try:
+                    for out in executor.outcomes():
+                        if stop.name and not stopping:
+                            stopping = True
+                            executor.stop()
+                        if out is None:
+                            continue
+                        r = out.result
+                        progress.finished(out.index, status_word(r), r.wall_time_s, r.sim_time_s)
+                        if r.ended is Ending.INTERRUPTED:
+                            interrupted = True
+                            if not stopping:
+                                stopping = True
+                                executor.stop()
+                        got[out.index] = out
+                        while next_index in got and not interrupted:
+                            _add(writer, got.pop(next_index), by_index, results, progress)
+                            next_index += 1
+                except KeyboardInterrupt:
                     interrupted = True
-                    break
+                    if executor.in_process:
+                        raise
+                    executor.stop()
+                    for out in executor.outcomes():
+                        if out is not None:
+                            got[out.index] = out
+                finally:
+                    # what finished after a gap or an interruption: in the listed order
+                    for index in sorted(got):
+                        _add(writer, got.pop(index), by_index, results, progress)
             interrupted = interrupted or stop.name is not None
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        writer.close(finished=not interrupted)
+        writer.close(finished=not interrupted and not writer.pending)
+        interrupted = interrupted or bool(writer.pending)
     print()
     print(format_table(read_report(report_dir)))
     print(f"report: {writer.json_path}, {writer.junit_path}, {writer.html_path}")
@@ -233,15 +282,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.passed for r in results) else EXIT_FAILED
 
 
-def _print_result(scn: Any, r: Any) -> None:
+def _add(writer: Any, out: Any, items: dict[int, Any], results: list[Any], progress: Any) -> None:
+    """One item's outcome into the report, and its verdict lines on stdout."""
+    writer.add_rendered(out.result, out.rendered)
+    results.append(out.result)
+    item = items[out.index]
+    progress.above("\n".join(_result_lines(item.path, out.result)), sys.stdout)
+
+
+def _result_lines(path: str, r: Any) -> list[str]:
+    """A scenario's verdict line, its failed checks (file:line) and how its run ended."""
     from bench.report.show import status_word
 
-    print(f"{status_word(r)} {r.name}  ({r.sim_time_s:.1f} s sim, {r.wall_time_s:.1f} s wall)")
+    lines = [f"{status_word(r)} {r.name}  ({r.sim_time_s:.1f} s sim, {r.wall_time_s:.1f} s wall)"]
     for c in r.failed_checks:
-        where = f"{scn.path}:{c.line}" if c.line else str(scn.path)
-        print(f"     {where}: {c.describe()}")
+        where = f"{path}:{c.line}" if c.line else str(path)
+        lines.append(f"     {where}: {c.describe()}")
     if r.ended.value != "completed":
-        print(f"     run {r.ended.value}: {r.error}")
+        lines.append(f"     run {r.ended.value}: {r.error}")
+    return lines
 
 
 class _StopSignal:
@@ -302,18 +361,55 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    from bench.report import exit_code, format_table, read_report
+    from bench.report import exit_code, format_table, read_report, write_junit
 
-    report = read_report(args.dir)
+    if args.html and len(args.dirs) > 1:
+        raise InputError("--html (re)writes one directory's index.html: give one DIR")
+    reports = [read_report(d) for d in args.dirs]
+    report = reports[0] if len(reports) == 1 else _merged(reports)
     print(format_table(report))
     if args.html:
         from bench.report.html import write_index
 
-        print(f"page: {write_index(args.dir)}")
+        print(f"page: {write_index(args.dirs[0])}")
+    junit = args.junit if args.junit is not None else ("junit.xml" if len(reports) > 1 else None)
+    if junit is not None:
+        print(f"junit: {write_junit(junit, report.results)}")
     rc = exit_code(report.results, finished=report.finished)
     if rc and not report.finished:
-        print("bench show: the run did not finish (cancelled or still running)", file=sys.stderr)
+        unfinished = [str(r.path.parent) for r in reports if not r.finished]
+        print(
+            f"bench show: the run did not finish (cancelled or still running): "
+            f"{', '.join(unfinished)}",
+            file=sys.stderr,
+        )
     return rc
+
+
+def _merged(reports: list[Any]) -> Any:
+    """Several reports (the shards of one campaign) as one, in the order given; a scenario in
+    two of them is an input error naming both."""
+    from bench.report.json_report import Report
+
+    seen: dict[str, Path] = {}
+    results = []
+    for rep in reports:
+        for r in rep.results:
+            if r.name in seen:
+                raise InputError(
+                    f"scenario '{r.name}' is in two reports: {seen[r.name]} and {rep.path}"
+                )
+            seen[r.name] = rep.path
+            results.append(r)
+    plots = {k: v for rep in reports for k, v in rep.plots.items()}
+    return Report(
+        path=reports[0].path,
+        results=tuple(results),
+        finished=all(r.finished for r in reports),
+        started_utc=min(r.started_utc for r in reports),
+        updated_utc=max(r.updated_utc for r in reports),
+        plots=plots,
+    )
 
 
 #: subcommands whose options are parsed by ``module.main(argv)`` (including their --help)
@@ -473,8 +569,35 @@ def build_parser() -> argparse.ArgumentParser:
         help="replays of the machine in index.html: round each failed check (default), "
         "whole scenarios, or none",
     )
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "-q", "--quiet", action="store_true", help="no progress (bars, or lines in a CI log)"
+    )
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE")
+    p.add_argument(
+        "-j",
+        "--jobs",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"scenarios run at once, in worker processes (default: ${JOBS_ENV}, else one per "
+        "core; -j 1: one after the other in this process); the output, the report and the exit "
+        "code are those of a run one after the other",
+    )
+    p.add_argument(
+        "--shard",
+        default=None,
+        metavar="K/N",
+        help="run only the K-th of N shares of the scenarios (a stable split by their order, "
+        "for a CI matrix; bench show DIR1 DIR2 ... merges the shards' reports)",
+    )
+    p.add_argument(
+        "--executor",
+        default=None,
+        metavar="SPEC",
+        help="where the scenarios run: local (default, a pool of -j worker processes), serial, "
+        "or dask://HOST:PORT (the workers of a dask.distributed scheduler; pip install "
+        "'crawl-bench[campaign]')",
+    )
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser(
@@ -520,8 +643,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("include-dir", help="print the directory of bench_fw.h (C firmware API)")
     p.set_defaults(func=_cmd_include_dir)
 
-    p = sub.add_parser("show", help="summary table of a report directory")
-    p.add_argument("dir", help="a report directory (with report.json)")
+    p = sub.add_parser(
+        "show",
+        help="summary table of report directories (several: merged, e.g. the shards of a run)",
+        description="Summary of one report directory, or of several merged into one (the "
+        "shards of a campaign): one table, one junit.xml, exit 1 if any scenario failed or did "
+        "not run.",
+        epilog=EXIT_CODES,
+    )
+    p.add_argument("dirs", nargs="+", metavar="DIR", help="report directories (with report.json)")
+    p.add_argument(
+        "--junit",
+        default=None,
+        metavar="FILE",
+        help="write the (merged) junit.xml here (default with several DIRs: ./junit.xml)",
+    )
     p.add_argument(
         "--html", action="store_true", help="also (re)write DIR/index.html from what is there"
     )

@@ -19,7 +19,7 @@ import functools
 import html
 import logging
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -208,9 +208,17 @@ def scan_log(path: str | Path, window_at_s: float | None = None) -> LogScan:
     inside: list[Any] = []
     warm: list[Any] = []
     last_cmd: int | None = None
+    wanted = (hmi_id, setup_id)
     try:
-        for msg in can.LogReader(str(p)):
+        frames = (
+            _candump_frames(p, wanted, (lo - WARMUP_S, hi) if window_at_s is not None else None)
+            if p.suffix.lower() == ".log"
+            else can.LogReader(str(p))
+        )
+        for msg in frames:
             scan.frames += 1
+            if msg is None:
+                continue  # a frame the scan does not look at (candump logs only)
             t = float(msg.timestamp)
             fid = msg.arbitration_id
             if window_at_s is not None:
@@ -230,6 +238,33 @@ def scan_log(path: str | Path, window_at_s: float | None = None) -> LogScan:
     if window_at_s is not None:
         scan.window = _window(window_at_s, lo, hi, check_frames(inside, warm))
     return scan
+
+
+def _candump_frames(
+    path: Path, wanted: tuple[int, ...], window: tuple[float, float] | None
+) -> Iterator[Any]:
+    """The frames of a candump log as python-can reads them, parsed only when the scan needs
+    them (one of ``wanted``'s standard ids, or a time inside ``window``); None for each other
+    frame: most of a long log is only counted."""
+    import io
+
+    from can.io.canutils import CanutilsLogReader
+
+    ids = {f"{i:03X}" for i in wanted}
+    with open(path, encoding="ascii", errors="replace") as f:
+        for line in f:
+            if not line.strip():
+                continue
+            close = line.find(") ")
+            head, _, rest = line[close + 2 :].partition(" ")
+            fid = rest.partition("#")[0]
+            inside = window is not None and window[0] <= float(line[1:close]) <= window[1]
+            if fid in ids or inside:
+                yield next(iter(CanutilsLogReader(io.StringIO(line))))
+            else:
+                if close < 1 or not head or not fid:
+                    raise ValueError(f"not a candump line: {line.strip()!r}")
+                yield None
 
 
 def _hmi_edge(scan: LogScan, msg: Any, last: int | None) -> int | None:

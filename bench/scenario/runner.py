@@ -73,6 +73,10 @@ class RunOutput:
     series: Timeseries | None = None
     log_path: Path | None = None
     files: list[Path] = field(default_factory=list)
+    #: where the run's wall time went, in seconds: boot (composing the rig), loop (the steps,
+    #: less what follows), recording (sampling the plant and the frames into the record),
+    #: log_writing (the CAN log), judging (finalising the record and the checks), saving
+    timings: dict[str, float] = field(default_factory=dict)
 
 
 class Terminated(KeyboardInterrupt):
@@ -150,6 +154,9 @@ class ScenarioRun:
         self._builder: RecordBuilder | None = None
         self._heartbeat_t: float | None = None
         self._heartbeat_msg = ""
+        self.timings: dict[str, float] = {}
+        self._record_s = 0.0  # wall time spent in the record's sampling and frame taps
+        self._steps_t0: float | None = None
 
     @property
     def rig(self) -> BenchRig:
@@ -199,7 +206,9 @@ class ScenarioRun:
         record = series = None
         sim_s, frames = 0.0, 0
         load = None
+        t_judge = time.perf_counter()
         if rig is not None:
+            self._loop_timings(rig, t_judge)
             sim_s, frames = rig.now_s, rig.meter.total_frames
             try:
                 if self._builder is not None:
@@ -218,12 +227,15 @@ class ScenarioRun:
                     ended, error = Ending.ERROR, f"judging failed: {type(exc).__name__}: {exc}"
             finally:
                 rig.close()
+        t_save = time.perf_counter()
+        self.timings["judging"] = t_save - t_judge
         files: list[Path] = []
         if record is not None and self.report_dir is not None:
             try:
                 files.extend(record.save(self.report_dir / file_stem(self.s.full_id)))
             except Exception:  # the record is a convenience; the report must still be written
                 log.exception("%s: could not save the run record", self.s.full_id)
+        self.timings["saving"] = time.perf_counter() - t_save
         result = ScenarioResult.of(
             self.s,
             checks=tuple(self.checks),
@@ -235,10 +247,19 @@ class ScenarioRun:
             ended=ended,
             error=error,
         )
-        return RunOutput(result, record, series, log_path, files)
+        return RunOutput(result, record, series, log_path, files, dict(self.timings))
+
+    def _loop_timings(self, rig: BenchRig, loop_end: float) -> None:
+        """Split the steps' wall time into the loop proper, the record and the CAN log."""
+        steps_s = loop_end - (self._steps_t0 if self._steps_t0 is not None else loop_end)
+        writing = rig.recorder.busy_s if rig.recorder is not None else 0.0
+        self.timings["recording"] = self._record_s
+        self.timings["log_writing"] = writing
+        self.timings["loop"] = max(0.0, steps_s - self._record_s - writing)
 
     def _compose_and_step(self, log_path: Path | None, wall0: float) -> RunOutput | None:
         """Build the rig and run the steps (None), or the result of a scenario not applicable."""
+        t_boot = time.perf_counter()
         rig = BenchRig(
             self.s.device,
             bus=self.bus,
@@ -258,6 +279,8 @@ class ScenarioRun:
             self._rig = None
             return self._not_applicable(missing, wall0, rig)
         self._instrument(rig)
+        self.timings["boot"] = time.perf_counter() - t_boot
+        self._steps_t0 = time.perf_counter()
         self._steps(rig)
         return None
 
@@ -318,9 +341,21 @@ class ScenarioRun:
             },
         )
         self._heartbeat_msg = rig.views.message("controller", "heartbeat")
-        rig.tap_rx(b.rx)
+        clock = time.perf_counter
+
+        def rx(f: Any) -> None:
+            t0 = clock()
+            b.rx(f)
+            self._record_s += clock() - t0
+
+        def tx(msg: Any, t_s: float) -> None:
+            t0 = clock()
+            b.tx(msg, t_s)
+            self._record_s += clock() - t0
+
+        rig.tap_rx(rx)
         rig.tap_rx(self._watch)
-        rig.tap_tx(b.tx)
+        rig.tap_tx(tx)
         sample_ns = round(SAMPLE_S * 1e9)
         load_ns = 1_000_000_000
         plant: Any = rig.plant
@@ -333,6 +368,7 @@ class ScenarioRun:
             now_ns = r.clock.now_ns
             if now_ns % sample_ns:
                 return
+            t0 = clock()
             t = r.now_s
             gt = plant.ground_truth()
             sides = {}
@@ -355,6 +391,7 @@ class ScenarioRun:
             b.sample(t, left=sides["left"], right=sides["right"], tail=tail, setup=setup)
             if now_ns % load_ns == 0:
                 b.bus_load_sample(t, 100.0 * r.meter.load(t))
+            self._record_s += clock() - t0
             self._check_alive(t)
             if t > cap_s:
                 raise BenchTimeout(
