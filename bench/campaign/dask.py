@@ -11,6 +11,7 @@ give the same CAN log wherever they run.
 from __future__ import annotations
 
 import logging
+import time
 import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -58,14 +59,13 @@ class DaskExecutor(CampaignExecutor):
             self._futures[fut] = item
 
     def outcomes(self, poll_s: float = 0.5) -> Iterator[ItemOutcome | None]:
-        from distributed import wait
-
         todo = set(self._futures)
         while todo:
-            res = wait(list(todo), timeout=poll_s, return_when="FIRST_COMPLETED")
-            done = set(res.done)
+            done = {f for f in todo if f.done()}
             if not done:
+                time.sleep(poll_s)
                 yield None
+                continue
             todo -= done
             for fut in done:
                 item = self._futures[fut]
