@@ -140,7 +140,13 @@ def _pool_item(item: Item, opts: RunOptions, report_dir: str) -> ItemOutcome | N
             last[0] = t
             q.put((item.index, t))
 
-    return run_item(item, opts, report_dir, progress=progress)
+    out = run_item(item, opts, report_dir, progress=progress)
+    from bench.report.results import Ending
+
+    if out.result.ended is Ending.INTERRUPTED:
+        # the SIGTERM went to the scenario (its handler, not ours, was in place): no more items
+        _worker_stop.set()
+    return out
 
 
 class LocalExecutor(CampaignExecutor):

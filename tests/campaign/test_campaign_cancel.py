@@ -14,12 +14,14 @@ from pathlib import Path
 
 RUNS = Path(__file__).resolve().parents[1] / "scenario" / "runs"
 TWO = [str(RUNS / "short_sync.yaml"), str(RUNS / "short_estop.yaml")]
+#: a third item, queued behind the two running ones: it must not start after the signal
+THIRD = str(RUNS / "short_alternating.yaml")
 
 
 def test_sigterm_stops_every_worker_and_keeps_their_records(tmp_path: Path) -> None:
     report = tmp_path / "r"
-    cmd = [sys.executable, "-m", "bench.cli", "run", *TWO, "--report", str(report), "-j", "2",
-           "--video", "none", "-q"]  # fmt: skip
+    cmd = [sys.executable, "-m", "bench.cli", "run", *TWO, THIRD, "--report", str(report),
+           "-j", "2", "--video", "none", "-q"]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline:  # until both workers are in their steps
@@ -36,8 +38,11 @@ def test_sigterm_stops_every_worker_and_keeps_their_records(tmp_path: Path) -> N
     assert "Traceback" not in out + err and "run interrupted" in err
     data = json.loads((report / "report.json").read_text())
     assert data["finished"] is False
-    assert [s["name"] for s in data["scenarios"]] == ["short_sync", "short_estop"]
-    for s in data["scenarios"]:
+    names = [s["name"] for s in data["scenarios"]]
+    assert names == ["short_sync", "short_estop", "short_alternating"]
+    *running, queued = data["scenarios"]
+    assert queued["ended"] == "pending", queued
+    for s in running:
         assert s["ended"] == "interrupted" and s["error"] == "interrupted (SIGTERM)", s
         stem = s["files"]["stem"]
         assert (report / f"{stem}.npz").is_file() and (report / f"{stem}.log").is_file()
