@@ -210,6 +210,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     if args.gui:
         jobs = 1  # one window at a time
+    shared = next((s for s in scenarios if (args.bus or s.bus) != "virtual"
+                   or not is_lockstep(args.firmware or s.firmware)), None)  # fmt: skip
+    if shared is not None:
+        # a real bus or an external firmware is one for the whole run: its items go one by one
+        if args.executor not in (None, "local", "serial"):
+            raise InputError(
+                f"--executor {args.executor}: scenario '{shared.full_id}' runs on bus "
+                f"'{args.bus or shared.bus}' with firmware '{args.firmware or shared.firmware}', "
+                "which this machine's runs share: run it here, with -j 1"
+            )
+        jobs = 1
     tty = sys.stderr.isatty() and sys.stdout.isatty()
     progress = Progress(items, tty=tty, enabled=not args.quiet)
     results: list[Any] = []
@@ -580,8 +591,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="N",
         help=f"scenarios run at once, in worker processes (default: ${JOBS_ENV}, else one per "
-        "core; -j 1: one after the other in this process); the output, the report and the exit "
-        "code are those of a run one after the other",
+        "core; -j 1: one after the other in this process; scenarios on a real bus or with an "
+        "external firmware always go one by one); the output, the report and the exit code are "
+        "those of a run one after the other",
     )
     p.add_argument(
         "--shard",

@@ -176,6 +176,17 @@ def test_bad_jobs_and_executor_are_input_errors(
     assert "--executor ray://x: unknown executor" in capsys.readouterr().err
 
 
+def test_an_external_firmware_is_not_sent_to_other_machines(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """One external firmware on one bus serves the whole run: never to a remote executor."""
+    rc = main(["run", *TWO, "--report", str(tmp_path), "--firmware", "external",
+               "--clock", "realtime", "--executor", "dask://127.0.0.1:1"])  # fmt: skip
+    assert rc == EXIT_INVALID
+    err = capsys.readouterr().err
+    assert "scenario 'short_sync' runs on bus" in err and "with -j 1" in err
+
+
 def test_a_dask_cluster_gives_what_a_local_run_gives(
     serial: tuple[Path, int, str], tmp_path: Path
 ) -> None:
