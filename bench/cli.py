@@ -232,7 +232,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         with stop, run_log(report_dir, args.verbose) as log_counts, progress:
             executor = make_executor(
                 args.executor, jobs, progress=progress.update, scenarios=scenarios,
-                items=len(items),
+                items=len(items), stop_requested=lambda: stop.name is not None,
             )  # fmt: skip
             with executor:
                 executor.start(items, opts, report_dir)

@@ -75,9 +75,16 @@ class SerialExecutor(CampaignExecutor):
 
     in_process = True
 
-    def __init__(self, progress: ProgressFn | None = None, scenarios: Sequence[Any] = ()) -> None:
+    def __init__(
+        self,
+        progress: ProgressFn | None = None,
+        scenarios: Sequence[Any] = (),
+        stop_requested: Callable[[], bool] | None = None,
+    ) -> None:
+        """``stop_requested``: asked before each item (a SIGTERM between scenarios)."""
         self.progress = progress
         self.scenarios = list(scenarios)
+        self.stop_requested = stop_requested
         self._items: list[Item] = []
         self._stopped = False
 
@@ -86,7 +93,7 @@ class SerialExecutor(CampaignExecutor):
 
     def outcomes(self, poll_s: float = 0.5) -> Iterator[ItemOutcome | None]:
         for item in self._items:
-            if self._stopped:
+            if self._stopped or (self.stop_requested is not None and self.stop_requested()):
                 return
             scn = self.scenarios[item.index] if item.index < len(self.scenarios) else None
             bar = _bar(self.progress, item.index) if self.progress is not None else None
@@ -259,11 +266,12 @@ def make_executor(
     progress: ProgressFn | None = None,
     scenarios: Sequence[Any] = (),
     items: int = 0,
+    stop_requested: Callable[[], bool] | None = None,
 ) -> CampaignExecutor:
     """``--executor`` spec (None: the local pool, or this process for one worker or item)."""
     if spec is None or spec in ("local", "serial"):
         if spec == "serial" or jobs == 1 or items == 1:
-            return SerialExecutor(progress, scenarios)
+            return SerialExecutor(progress, scenarios, stop_requested)
         return LocalExecutor(jobs, progress)
     if spec.startswith("dask://") or spec.startswith("tcp://"):
         return dask_executor(spec, progress)
