@@ -301,6 +301,8 @@ class ScenarioRun:
             binding=rig.binding,
             trajectory=dev.trajectory,
             clock=self.clock,
+            patient_model=getattr(rig.plant, "patient_model", "rigid"),
+            anatomical_range_rad=dev.patient.joint_limits_rad,
         )
         res = []
         for axis in ("left.handle_x", "left.handle_z", "left.handle_phi"):

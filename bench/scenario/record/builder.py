@@ -44,6 +44,9 @@ from bench.scenario.record.model import (
 log = logging.getLogger(__name__)
 
 
+_NAN3 = (math.nan, math.nan, math.nan)
+
+
 @dataclass(frozen=True)
 class SideSample:
     """One side at one sample time. ``handle_speed_m_s`` None: from the pose's differences."""
@@ -55,6 +58,11 @@ class SideSample:
     drives_enabled: bool = True
     q_pred_rad: Sequence[float] | None = None
     handle_force_xz_N: tuple[float, float] = (math.nan, math.nan)
+    #: the true patient against its anatomical range and on the machine (ArmTruth; NaN: unknown)
+    passive_moment_Nm: tuple[float, float, float] = _NAN3
+    range_excursion_rad: tuple[float, float, float] = _NAN3
+    glenohumeral_offset_m: tuple[float, float, float] = _NAN3
+    hand_on_grip_shift_m: tuple[float, float] = (math.nan, math.nan)
 
     @classmethod
     def from_truth(
@@ -76,6 +84,10 @@ class SideSample:
             drives_enabled=drives_enabled,
             q_pred_rad=q_pred_rad,
             handle_force_xz_N=handle_force_xz_N,
+            passive_moment_Nm=getattr(arm, "passive_moment_Nm", _NAN3),
+            range_excursion_rad=getattr(arm, "range_excursion_rad", _NAN3),
+            glenohumeral_offset_m=getattr(arm, "glenohumeral_offset_m", _NAN3),
+            hand_on_grip_shift_m=getattr(arm, "hand_on_grip_shift_m", (math.nan, math.nan)),
         )
 
 
@@ -122,8 +134,12 @@ class RecordBuilder:
         true_arm: ArmModel | None = None,
         trajectory: Any = None,
         clock: str = "virtual",
+        patient_model: str = "rigid",
+        anatomical_range_rad: Any = None,
     ) -> None:
         self.arm = arm
+        self.patient_model = patient_model
+        self.anatomical_range_rad = ranges_array(anatomical_range_rad)
         self.trajectory = trajectory
         self.clock = clock
         self.true_arm = true_arm
@@ -444,9 +460,11 @@ class RecordBuilder:
                 q_pred_rad=pred,
                 predicted=have,
                 drives_enabled=np.array([s.drives_enabled for s in ss], dtype=bool),
-                handle_force_xz_N=np.array(
-                    [s.handle_force_xz_N for s in ss], dtype=np.float64
-                ).reshape(n, 2),
+                handle_force_xz_N=_rows(ss, "handle_force_xz_N", n, 2),
+                passive_moment_Nm=_rows(ss, "passive_moment_Nm", n, 3),
+                range_excursion_rad=_rows(ss, "range_excursion_rad", n, 3),
+                glenohumeral_offset_m=_rows(ss, "glenohumeral_offset_m", n, 3),
+                hand_on_grip_shift_m=_rows(ss, "hand_on_grip_shift_m", n, 2),
             )
         for plan, start, end in self._plans:
             stop = start + float(plan.duration_s)
@@ -512,6 +530,8 @@ class RecordBuilder:
             frames_tx={k: np.asarray(v, dtype=np.float64) for k, v in self._frames_tx.items()},
             setup=setup,
             true_arm=self.true_arm,
+            patient_model=self.patient_model,
+            anatomical_range_rad=self.anatomical_range_rad,
             alignment=list(self.alignment),
             trajectory=self.trajectory,
             clock=self.clock,
@@ -521,6 +541,11 @@ class RecordBuilder:
             lag_s=np.array([r[1] for r in self._lag], dtype=np.float64),
             controller_heartbeat=np.array(self._heartbeat, dtype=np.float64).reshape(-1, 3),
         )
+
+
+def _rows(samples: Sequence[SideSample], attr: str, n: int, width: int) -> FloatArray:
+    """(n, width): one field of every sample."""
+    return np.array([getattr(s, attr) for s in samples], dtype=np.float64).reshape(n, width)
 
 
 def _refused(r: Reply) -> bool:

@@ -67,6 +67,15 @@ class SideRecord:
     drives_enabled: BoolArray  # (N,) every servo drive of this side powered and enabled
     #: (N, 2) the force on the grip in machine X and Z (what the handle force sensor measures)
     handle_force_xz_N: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    #: the true patient's joints against their anatomical range (physics truth, per joint
+    #: shoulder, elbow, wrist): (N, 3) the tissues' elastic moment (N m, + raises the angle) and
+    #: (N, 3) how far each joint is past its range (rad; - below, + above, 0 inside); NaN: unknown
+    passive_moment_Nm: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    range_excursion_rad: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    #: (N, 3) the glenohumeral centre less its nominal position (P x, P y, out of plane), m
+    glenohumeral_offset_m: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    #: (N, 2) the hand's grip point less the grip's centre (P x, P y), m
+    hand_on_grip_shift_m: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
 @dataclass
@@ -319,6 +328,12 @@ class RunRecord:
     setup: SetupRecord | None = None
     #: the patient in the plant, when it differs from ``arm`` (None: the same)
     true_arm: ArmModel | None = None
+    #: the plant's patient model: "rigid" (the chain ``true_arm``) or "realistic"
+    #: (bench.plant.person: shoulder girdle, grip compliance, passive joint moments)
+    patient_model: str = "rigid"
+    #: (3, 2) the true patient's anatomical range [min, max] per joint (rad; the patient
+    #: file's joint_limits_deg, which the passive moments act about; NaN: unknown)
+    anatomical_range_rad: FloatArray = field(default_factory=lambda: np.full((3, 2), np.nan))
     #: how the session predictions were aligned: one entry per session (see the runner)
     alignment: list[dict[str, Any]] = field(default_factory=list)
     #: the device's eq. 4 crawl (offsets, amplitudes, scale) the predictions use
