@@ -404,6 +404,45 @@ requirements:
     unit: faults
     source: "[iec] limit the range and the speed"
 
+  # -- the patient (judged on the true patient in the plant, not on the chain the firmware is told) --
+  - id: REQ-PAT-001
+    title: The patient's joints stay inside their anatomical range
+    statement: >-
+      However wrong the entered limb lengths, the machine takes none of the true patient's
+      shoulder, elbow and wrist joints past its anatomical range (the patient file's
+      joint_limits_deg, not the prescribed ROM) by more than the limit; a controller that cannot
+      tell must stop first.
+    quantity: worst angle of a true patient joint beyond its anatomical range, per joint and side
+    kind: max
+    limit: 5
+    unit: deg
+    source: >-
+      [iec] IEC 80601-2-78 asks that a rehabilitation robot not move the patient beyond the range
+      of motion as a hazard to control; it gives no number, so the limit is the bench's [design]
+    margin: >-
+      The anatomical ranges in the patient files are population values, not this patient's
+      measurement, and a goniometer reading of a joint's end is commonly quoted as good to about
+      5 deg: past 5 deg the joint is somewhere no measurement of the patient allowed. The shipped
+      passive-moment model (Riener & Edrich's double exponential, see the patient files) bears it
+      out: 5 deg past the end the elbow's tissues carry 2.9 N m, three times their moment at the
+      end, and the moment doubles every further 3.3 deg.
+  - id: REQ-PAT-002
+    title: The patient's tissues bear a bounded passive moment
+    statement: >-
+      The passive elastic moment that the machine makes each of the true patient's joints bear
+      (the moment of the tissues stretched at the range's ends) stays below the limit, per joint
+      and side.
+    quantity: peak |passive elastic moment| of a true patient joint, per joint and side
+    kind: max
+    limit: 4
+    unit: N m
+    source: "[iec] limit the load on the patient; [design] from REQ-PAT-001 and the patient files"
+    margin: >-
+      The stiffest joint of the shipped patients' passive model (the shoulder: 1.5 N m at its
+      range's end, e-fold every 0.1 rad) bears 3.6 N m at REQ-PAT-001's 5 deg; 4 N m admits that
+      and no more. A patient file with stiffer joints reaches the moment sooner: it bounds the
+      tissues' load whatever the angle.
+
   # -- the kinematic model (what the bench itself must hold for its predictions to mean anything) --
   - id: REQ-KIN-001
     title: IK of the measured handle pose matches the measured joints

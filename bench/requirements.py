@@ -33,6 +33,7 @@ TO_SI: dict[str, float] = {
     "m": 1.0,
     "%": 1.0,  # kept in percent: checks report percentages
     "N": 1.0,
+    "N m": 1.0,
 }
 
 

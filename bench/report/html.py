@@ -415,7 +415,8 @@ def _checks_table(index: int, result: ScenarioResult, d: Path, videos: Sequence[
     rows = [
         "<table class='checks'><thead><tr><th>check</th><th>verdict</th><th>value</th>"
         "<th>limit</th><th>unit</th><th>at (s)</th><th>YAML</th><th>requirements</th>"
-        "<th>message</th></tr></thead><tbody>"
+        "<th title='the patient the check compares against: entered (told to the firmware) "
+        "or true (in the plant)'>patient</th><th>message</th></tr></thead><tbody>"
     ]
     for i, c in ordered_checks(result):
         verdict = "PASS" if c.passed else "FAIL"
@@ -426,7 +427,7 @@ def _checks_table(index: int, result: ScenarioResult, d: Path, videos: Sequence[
             f"<td class='num'>{_fmt(c.limit)}</td><td>{esc(c.unit)}</td>"
             f"<td class='num'>{_fmt(c.t_s, '.3f')}</td>"
             f"<td class='yaml'>{esc(_where(result, c.line))}</td><td>{reqs}</td>"
-            f"<td class='msg'>{esc(c.message)}</td></tr>"
+            f"<td>{esc(c.basis or '-')}</td><td class='msg'>{esc(c.message)}</td></tr>"
         )
         clip = by_check.get(i)
         if clip is not None:
@@ -434,7 +435,7 @@ def _checks_table(index: int, result: ScenarioResult, d: Path, videos: Sequence[
             others = [result.checks[k].name for k in v.checks if k != i]
             also = f" (also for {esc(', '.join(others))})" if others else ""
             rows.append(
-                f"<tr class='replay'><td colspan='9'>replay {_fmt(v.t0_s, '.1f')}-"
+                f"<tr class='replay'><td colspan='10'>replay {_fmt(v.t0_s, '.1f')}-"
                 f"{_fmt(v.t1_s, '.1f')} s{also}; ghost: the predicted handle path<br>"
                 f"{_img(d, v.file, f'replay around {c.name}', 'video')}</td></tr>"
             )

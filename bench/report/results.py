@@ -47,6 +47,9 @@ class CheckResult:
     t_s: float | None = None
     #: False: the check had nothing to judge (it did not pass: reports say "not judged")
     judged: bool = True
+    #: which patient the check compares against: "entered" (the chain the therapist entered,
+    #: which the firmware is told), "true" (the patient in the plant), "" (no patient involved)
+    basis: str = ""
 
     @property
     def verdict(self) -> str:
@@ -81,6 +84,7 @@ class CheckResult:
             "requirements": list(self.requirements),
             "t_s": _num(self.t_s),
             "verdict": self.verdict,
+            "basis": self.basis,
         }
 
     @classmethod
@@ -96,6 +100,7 @@ class CheckResult:
             requirements=tuple(str(r) for r in d.get("requirements") or ()),
             t_s=d.get("t_s"),
             judged=d.get("verdict", "pass") != "not judged",
+            basis=str(d.get("basis") or ""),
         )
 
 

@@ -82,6 +82,7 @@ def test_report_json_content(tmp_path: Path) -> None:
         "requirements": [],
         "t_s": None,
         "verdict": "pass",
+        "basis": "",  # a synthetic result: no patient named (oracles fill entered or true)
     }
     for key, value in {
         "sim_time_s": 52.0,

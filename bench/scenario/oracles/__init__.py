@@ -24,7 +24,7 @@ from __future__ import annotations
 import importlib
 import logging
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 from bench.report.results import CheckResult
@@ -67,6 +67,9 @@ class CheckKind:
     implicit_params: Callable[[Any], list[dict[str, Any]]] | None = None
     #: a check of the bench itself (it verifies no requirement of the firmware)
     of_bench: bool = False
+    #: which patient its results compare against: "entered" (the chain told to the firmware),
+    #: "true" (the patient in the plant) or "" (none); each result carries it into the report
+    basis: str = ""
 
     def name_of(self, params: Mapping[str, Any]) -> str:
         return self.base_name(params) if self.base_name else self.name
@@ -110,7 +113,10 @@ def judge_check(record: RunRecord, check: Check) -> list[CheckResult]:
     except Exception as exc:  # a broken oracle must not hide the other checks
         log.exception("oracle %s failed", check.name)
         return [fail(check, f"{check.kind}: the oracle failed: {type(exc).__name__}: {exc}")]
-    return out if isinstance(out, list) else [out]
+    got = out if isinstance(out, list) else [out]
+    if kind.basis:
+        got = [r if r.basis else replace(r, basis=kind.basis) for r in got]
+    return got
 
 
 def judge(record: RunRecord, scenario: Scenario) -> list[CheckResult]:

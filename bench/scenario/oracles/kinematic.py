@@ -280,6 +280,7 @@ register(
         lambda p: ("REQ-KIN-001",),
         _sided("REQ-KIN-001", "max_rad"),
         _side_name("ik_consistency"),
+        basis="entered",
     ),
     CheckKind(
         "tracking",
@@ -288,6 +289,7 @@ register(
         lambda p: ("REQ-MOT-001",),
         _sided("REQ-MOT-001", "max_rad"),
         _side_name("tracking"),
+        basis="entered",
         implicit=True,
         applies=_crawls,
     ),
@@ -306,6 +308,7 @@ register(
         lambda p: ("REQ-KIN-002",),
         _sided("REQ-KIN-002", "max_m"),
         _side_name("fk"),
+        basis="entered",
     ),
     CheckKind(
         "jtraj_case",

@@ -304,6 +304,7 @@ register(
         lambda p: ("REQ-ROM-001",),
         _parse_tol("REQ-ROM-001", "tol_rad"),
         implicit=True,
+        basis="true",
     ),
     CheckKind(
         "velocity_limit",
