@@ -163,6 +163,9 @@ class ShoulderGirdle:
     mass_kg: float  # the moving part of the girdle (carried by the spring)
     stiffness_N_per_m: float
     damping_Ns_per_m: float
+    #: the share of the rhythm's excursion (measured in active elevation) that the relaxed arm
+    #: of a patient moved by the machine shows (1: the regression as published)
+    passive_fraction: float = 1.0
 
 
 @dataclass(frozen=True)

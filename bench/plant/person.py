@@ -43,7 +43,7 @@ def elevation_rad(q1: float) -> float:
 class Rhythm:
     """The girdle's rhythm as the loop evaluates it: clavicle angles a + b * elevation (rad)."""
 
-    lever_m: float
+    lever_m: float  # the lever times the passive fraction: the excursion scales with it
     protraction_a: float
     protraction_b: float
     elevation_a: float
@@ -61,7 +61,7 @@ class Rhythm:
         ref = g.reference_elevation_rad
         beta, gamma = pa + pb * ref, ea + eb * ref
         return cls(
-            g.sc_to_gh_m,
+            g.sc_to_gh_m * g.passive_fraction,
             pa,
             pb,
             ea,

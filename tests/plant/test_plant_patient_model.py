@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -33,9 +34,21 @@ def _held(device: Device | None = None, model: str = "realistic") -> PybulletPla
     return p
 
 
+def _published_rhythm() -> Device:
+    """The default patient with the shoulder rhythm as published (passive_fraction 1), so the
+    girdle's excursion stands well clear of its compliance."""
+    dev = load_device()
+    real = dev.patient.realistic
+    assert real is not None
+    girdle = replace(real.shoulder_girdle, passive_fraction=1.0)
+    return replace(
+        dev, patient=replace(dev.patient, realistic=replace(real, shoulder_girdle=girdle))
+    )
+
+
 @pytest.fixture
 def realistic() -> Iterator[PybulletPlant]:
-    with _held() as p:
+    with _held(_published_rhythm()) as p:
         yield p
 
 
@@ -63,11 +76,13 @@ def test_the_rhythm_puts_the_shoulder_centre_where_the_clavicle_regressions_say(
 ) -> None:
     girdle = load_device().patient.realistic.shoulder_girdle  # type: ignore[union-attr]
     got = Rhythm.of(girdle).offset(q1_deg * DEG)
-    assert got == pytest.approx(_regression_offset(q1_deg, girdle.sc_to_gh_m), abs=1e-9)
+    lever = girdle.sc_to_gh_m * girdle.passive_fraction  # the share a relaxed arm shows
+    assert got == pytest.approx(_regression_offset(q1_deg, lever), abs=1e-9)
 
 
 def test_raising_the_arm_moves_the_shoulder_centre_up_the_body_and_back() -> None:
-    rhythm = Rhythm.of(load_device().patient.realistic.shoulder_girdle)  # type: ignore[union-attr]
+    girdle = load_device().patient.realistic.shoulder_girdle  # type: ignore[union-attr]
+    rhythm = Rhythm.of(replace(girdle, passive_fraction=1.0))  # the rhythm as published
     low, high = rhythm.offset(120.0 * DEG), rhythm.offset(60.0 * DEG)  # elevation 60 -> 120 deg
     assert high[0] - low[0] > 0.01, "the clavicle's elevation moves the GH centre headward"
     assert high[1] - low[1] < -0.01, "its retraction moves the GH centre away from the floor"

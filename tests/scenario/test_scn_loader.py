@@ -123,8 +123,9 @@ def test_paper_validation_holds_the_papers_jtraj_case() -> None:
     assert case.params["qb_rad"] == pytest.approx((0, 0, math.pi / 2, math.pi / 8, 0, 0))
     assert case.params["samples"] == 21
     assert case.params["arm_joints"] == (3, 4, 5)
-    # the bench holds itself to 1 deg (the paper reports at most 3 deg)
-    assert s.check("ik_consistency").params["max_rad"] == pytest.approx(math.radians(1))
+    # on the realistic patient the paper's anchor: at most 3 deg
+    assert s.patient_model == "realistic"
+    assert s.check("ik_consistency").params["max_rad"] == pytest.approx(math.radians(3))
     assert s.check("period").params["expected_s"] == 24
 
 

@@ -21,6 +21,7 @@ from scn_synth import (
 )
 
 from bench.device.model import JointRanges, Range
+from bench.kinematics import fk
 from bench.protocol import FaultCode, Mode, State
 from bench.scenario import load_scenario
 from bench.scenario import oracles as O
@@ -442,7 +443,9 @@ def test_phase_and_period_skip_an_approach_move_before_the_plan() -> None:
     # the runner predicts from there: the right handle's approach is no crawl
     early = rec.t_s < 4.0
     right = rec.sides["right"]
-    right.q_meas_rad[early & (rec.t_s >= 3.0), 0] += 20 * DEG
+    moved = early & (rec.t_s >= 3.0)
+    right.q_meas_rad[moved, 0] += 20 * DEG
+    right.handle_pose[moved] = fk(rec.arm, right.q_meas_rad[moved])  # the machine's motion
     for s in rec.sides.values():
         s.predicted[early] = False
     r = judge(rec, "phase", expected_rad=math.pi, tol_rad=2 * DEG)

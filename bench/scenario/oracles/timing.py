@@ -115,12 +115,19 @@ def fit_period(t: FloatArray, x: FloatArray, lo_s: float, hi_s: float) -> float:
 
 
 def _shoulder_window(record: RunRecord) -> tuple[FloatArray, dict[str, FloatArray]] | None:
+    """The machine's shoulder angle at full speed: the closed-form IK of the measured handle
+    pose with the entered chain (the firmware's own joint coordinates, as ``tracking`` uses).
+    It is the patient's measured shoulder when the patient is that chain; a realistic patient's
+    shoulder girdle would otherwise bend the waveform the period and phase are fitted to."""
+    from bench.kinematics import ik
+
     m = full_speed_mask(record)
     for s in record.sides.values():
-        m &= np.isfinite(s.q_meas_rad[:, 0])
+        m &= np.isfinite(s.handle_pose).all(axis=1)
     if m.sum() < 10 or record.t_s[m][-1] - record.t_s[m][0] < 1.0:
         return None
-    return record.t_s[m], {n: s.q_meas_rad[m, 0] for n, s in record.sides.items()}
+    return record.t_s[m], {n: ik(record.arm, s.handle_pose[m]).q[:, 0]
+                           for n, s in record.sides.items()}  # fmt: skip
 
 
 def _crawl_sessions(record: RunRecord) -> list[dict[str, Any]]:
@@ -461,6 +468,7 @@ register(
         period,
         lambda p: ("REQ-MOT-002",),
         tighten_only("REQ-MOT-002", "tol_s"),
+        basis="entered",
     ),
     CheckKind(
         "phase",
@@ -472,6 +480,7 @@ register(
         phase,
         lambda p: ("REQ-MOT-003",),
         tighten_only("REQ-MOT-003", "tol_rad"),
+        basis="entered",
     ),
     CheckKind(
         "cycle_count",
