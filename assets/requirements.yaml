@@ -168,6 +168,32 @@ requirements:
     unit: sessions
     source: "[design]"
 
+  - id: REQ-SAFE-013
+    title: A passive crawl stops when the handle force does not fit the entered chain
+    statement: >-
+      In a passive crawl (sync or alternating) the handle force may depart from its value at the
+      crawl's start (the relaxed arm's weight, which changes little along the path the entered
+      chain gives) by more than 25 N for no longer than 0.2 s; beyond that the controller starts
+      a controlled stop within the limit and ends in fault force_cap. The arm that does not fit
+      the path is a patient whose entered limb lengths are wrong, or a joint at the end of its
+      range (REQ-PAT-001), or spasticity; the firmware cannot see the true joints, only the force.
+    quantity: time from the force's 0.2 s off its start value to the first Controller_State in stopping or fault
+    kind: max
+    limit: 235
+    unit: ms
+    nominal: 25
+    nominal_unit: N
+    parameters: {sustain_s: 0.2}
+    source: "[iec] limit the interaction force and the range of motion; [design]"
+    margin: >-
+      25 N: the relaxed arm of the shipped patients (P5 woman to P95 man, rigid and realistic)
+      varies by at most about 12 N over a crawl at any speed (bench perf mismatch, patient_sweep),
+      and an elbow at the end of its anatomical range already loads the handle by about 25 N
+      more (forearm_entered_too_long); 0.2 s keeps a brief push from stopping a session, and is
+      shorter than the force cap's own ramp-up in the force_cap scenarios, so REQ-SAFE-008 still
+      answers a hard pull. Limit: 0.2 s + one force frame (10 ms) + one control cycle + one
+      Controller_State cycle.
+
   # -- range of motion and speed ------------------------------------------------------------------
   - id: REQ-ROM-001
     title: Joints inside the range of motion

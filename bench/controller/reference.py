@@ -124,6 +124,10 @@ class ControllerConfig:
     resistance_damping_Ns_per_level: float = 8.0  # active mode: path damping per level
     active_mass_kg: float = 4.0  # active mode: virtual mass along the path
     active_dead_band_N: float = 5.0
+    # REQ-SAFE-013: in a passive crawl the handle force may depart from its value at the
+    # crawl's start by this much for no longer than plausible_force_s (see _force_plausibility)
+    plausible_force_N: float = 25.0
+    plausible_force_s: float = 0.2
 
 
 @dataclass
@@ -604,6 +608,47 @@ class ReferenceController:
             sm.fail(FaultCode.FORCE_CAP)
         self._over_cap = over
 
+    _plausible_tare: tuple[float, float, float, float] | None = None
+    _implausible_since: float | None = None
+
+    def _force_plausibility(self, now: float) -> None:
+        """REQ-SAFE-013: the handle force against what the entered chain predicts.
+
+        In a passive crawl the machine carries a relaxed arm along the path the entered chain
+        gives: if that chain is the patient's, the arm follows without strain and the handle
+        force stays near its value at the crawl's start (the arm's weight, which changes little
+        along the path). A force that departs from it by more than ``plausible_force_N`` for
+        ``plausible_force_s`` means the arm does not fit the path (entered lengths wrong, a
+        joint at the end of its range, spasticity): a controlled stop, then fault force_cap.
+        """
+        sm = self.sm
+        plan = self.plan
+        crawling = (sm.state is State.RUNNING and plan is not None and now >= self.plan_t0
+                    and sm.mode in (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING))  # fmt: skip
+        if not crawling:
+            self._plausible_tare, self._implausible_since = None, None
+            return
+        (lx, lz), (rx, rz) = self.force["left"], self.force["right"]
+        if self._plausible_tare is None:
+            self._plausible_tare = (lx, lz, rx, rz)
+            return
+        t = self._plausible_tare
+        off = max(math.hypot(lx - t[0], lz - t[1]), math.hypot(rx - t[2], rz - t[3]))
+        if off <= self.cfg.plausible_force_N:
+            self._implausible_since = None
+            return
+        if self._implausible_since is None:
+            self._implausible_since = now
+        if now - self._implausible_since >= self.cfg.plausible_force_s - 1e-9:
+            problem = (
+                f"handle force {off:.1f} N off its value at the crawl's start for "
+                f"{now - self._implausible_since:.2f} s: the arm does not fit the entered chain"
+            )
+            log.warning("controller: %s at %.3f s", problem, now)
+            self.errors.append(problem)
+            sm.fail(FaultCode.FORCE_CAP)
+            self._plausible_tare, self._implausible_since = None, None
+
     def _lost(self, what: str, now: float) -> None:
         """Log a lost heartbeat or status once, not every cycle it stays lost."""
         if what not in self._lost_logged:
@@ -929,6 +974,7 @@ class ReferenceController:
         self._receive(now)
         before = self.sm.state  # a STOP command starts its own ramp; monitor stops start here
         self._monitor(now)
+        self._force_plausibility(now)
         if self.sm.state is State.STOPPING and before is not State.STOPPING:
             self._stop_pending = True
         self._control(now)

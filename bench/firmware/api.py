@@ -27,7 +27,8 @@ if TYPE_CHECKING:
 
 #: Features a firmware may implement and a scenario may require (``requires:``). The motion
 #: modes are the DBC's ``Hmi_SessionCommand.Mode`` values; ``patient_setup`` is the arm chain of
-#: ``Hmi_PatientSetup`` and ``rom`` the range of motion of ``Hmi_Rom*``.
+#: ``Hmi_PatientSetup`` and ``rom`` the range of motion of ``Hmi_Rom*``; ``force_plausibility``
+#: the stop of a passive crawl whose handle force does not fit the entered chain (REQ-SAFE-013).
 FEATURES: tuple[str, ...] = (
     "passive_sync",
     "passive_alternating",
@@ -35,6 +36,7 @@ FEATURES: tuple[str, ...] = (
     "active",
     "rom",
     "patient_setup",
+    "force_plausibility",
 )
 
 

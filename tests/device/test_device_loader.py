@@ -166,7 +166,10 @@ def test_missing_device_file_is_named(tmp_path: Path) -> None:
 
 
 def test_unknown_patient_lists_the_shipped_ones() -> None:
-    with pytest.raises(DeviceError, match="shipped patients: female_p05, male_p50, male_p95"):
+    with pytest.raises(
+        DeviceError,
+        match="shipped patients: female_p05, male_p50, male_p50_elbow_contracture, male_p95",
+    ):
         load_device(patient="giant")
 
 

@@ -43,6 +43,9 @@ REQUIRED = {
     "heartbeat_loss",
     "force_cap",
     "patient_sweep",
+    "patient_sweep_realistic",
+    "patient_mismatch",
+    "forearm_entered_too_long",
 }
 SCHEMA_LINE = "# yaml-language-server: $schema=../bench/schemas/scenario.schema.json"
 

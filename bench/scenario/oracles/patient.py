@@ -152,14 +152,6 @@ def _entered_note(record: RunRecord) -> str:
     return f"; entered {', '.join(parts)} against the true patient" if parts else ""
 
 
-def _name(kind: str) -> Callable[[Any], str]:
-    def name(p: Any) -> str:
-        side, joint = p.get("side", "both"), p.get("joint", "all")
-        return ".".join([kind] + [x for x in (side, joint) if x not in ("both", "all")])
-
-    return name
-
-
 _JOINT = {"enum": ["all", *JOINTS], "description": "one joint (default all)"}
 _SIDE = {"$ref": "#/$defs/side"}
 
@@ -176,7 +168,6 @@ register(
         overstretch,
         lambda p: ("REQ-PAT-001",),
         tighten_only("REQ-PAT-001", "max_rad"),
-        _name("overstretch"),
         basis="true",
     ),
     CheckKind(
@@ -191,7 +182,6 @@ register(
         passive_moment,
         lambda p: ("REQ-PAT-002",),
         tighten_only("REQ-PAT-002", "max_Nm"),
-        _name("passive_moment"),
         basis="true",
     ),
 )
