@@ -186,10 +186,11 @@ requirements:
     parameters: {sustain_s: 0.2}
     source: "[iec] limit the interaction force and the range of motion; [design]"
     margin: >-
-      25 N: the relaxed arm of the shipped patients (P5 woman to P95 man, rigid and realistic)
-      varies by at most about 12 N over a crawl at any speed (bench perf mismatch, patient_sweep),
-      and an elbow at the end of its anatomical range already loads the handle by about 25 N
-      more (forearm_entered_too_long); 0.2 s keeps a brief push from stopping a session, and is
+      25 N: the relaxed arm of the shipped patients departs from its start value by at most
+      about 16 N over a crawl (passive_alternating, rigid P90 man: 16.3 N; paper_validation,
+      realistic: 14.7 N; patient_sweep_realistic, P5 woman and P50 man: 9-12.5 N), and an elbow
+      driven to the end of its anatomical range loads the handle by about 25 N more
+      (forearm_entered_too_long); 0.2 s keeps a brief push from stopping a session, and is
       shorter than the force cap's own ramp-up in the force_cap scenarios, so REQ-SAFE-008 still
       answers a hard pull. Limit: 0.2 s + one force frame (10 ms) + one control cycle + one
       Controller_State cycle.
