@@ -9,11 +9,13 @@
 #
 # In detail: whatever the entry error in that band, the true patient's joints stay inside their
 # anatomical ranges (overstretch, REQ-PAT-001) and their tissues bear no more than REQ-PAT-002's
-# moment, and the controller ends ready. It measures, without judging: the IK error of the entered
+# moment, whether the crawl completes or the controller stops it because the handle force does
+# not fit the entered chain (REQ-SAFE-013: from about +4.5 cm of total excess length, e.g. the
+# forearm +1.5 and the upper arm +3 cm). It measures, without judging: the IK error of the entered
 # chain against the true joints (REQ-KIN-001 holds only near a zero entry error) and how far the
 # true joints leave the prescribed range of motion (the firmware, which knows only the entered
 # chain, cannot see it; range_of_motion is therefore left out here and plotted instead). Plot and
-# table: `bench mismatch REPORT_DIR` after `bench run scenarios/patient_mismatch.yaml --report
+# table: `bench perf mismatch REPORT_DIR` after `bench run scenarios/patient_mismatch.yaml --report
 # REPORT_DIR` (writes REPORT_DIR/patient_mismatch.png).
 name: patient_mismatch
 description: >-
@@ -30,9 +32,10 @@ steps:
   - hmi: {command: setup}
   - wait: {until: ready, timeout_s: 30}
   - hmi: {command: start, mode: passive_sync, speed: 1.0, repetitions: 1}
-  - wait: {until: "cycles >= 1", timeout_s: 30}
-  - wait: {until: ready, timeout_s: 5}
+  # the crawl and its stop ramp (about 28 s), or the force plausibility stop (REQ-SAFE-013)
+  # where the entered arm is too long for the patient to follow: either way the true joints
+  # must stay inside their ranges
+  - wait: {for_s: 30}
 checks:
   - overstretch: {}
   - passive_moment: {}
-  - final_state: {state: ready, fault: none}
