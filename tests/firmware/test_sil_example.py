@@ -144,6 +144,16 @@ def test_a_session_scenario_passes_against_the_library(
     assert out.result.passed, _failures(out)
 
 
+def test_the_force_plausibility_scenario_is_not_applicable_to_the_library(
+    example_lib: Path, tmp_path: Path
+) -> None:
+    from bench.report.results import Ending
+
+    out = _run(SCENARIOS / "forearm_entered_too_long.yaml", f"sil:{example_lib}", tmp_path)
+    assert out.result.ended is Ending.NOT_APPLICABLE
+    assert "does not implement force_plausibility" in out.result.error
+
+
 def test_the_socketcan_program_names_what_it_cannot_use(example_build: Path) -> None:
     exe = str(example_build / "trainer_fw")
     run = subprocess.run([exe, "nosuchcan0"], capture_output=True, text=True, timeout=10)
