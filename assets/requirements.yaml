@@ -170,6 +170,33 @@ requirements:
     unit: sessions
     source: "[design]"
 
+  - id: REQ-SAFE-013
+    title: A passive crawl stops when the handle force does not fit the entered chain
+    statement: >-
+      In a passive crawl (sync or alternating) the handle force may depart from its value at the
+      crawl's start (the relaxed arm's weight, which changes little along the path the entered
+      chain gives) by more than 25 N for no longer than 0.2 s; beyond that the controller starts
+      a controlled stop within the limit and ends in fault force_cap. The arm that does not fit
+      the path is a patient whose entered limb lengths are wrong, or a joint at the end of its
+      range (REQ-PAT-001), or spasticity; the firmware cannot see the true joints, only the force.
+    quantity: time from the force's 0.2 s off its start value to the first Controller_State in stopping or fault
+    kind: max
+    limit: 235
+    unit: ms
+    nominal: 25
+    nominal_unit: N
+    parameters: {sustain_s: 0.2}
+    source: "[iec] limit the interaction force and the range of motion; [design]"
+    margin: >-
+      25 N: the relaxed arm of the shipped patients departs from its start value by at most
+      about 16 N over a crawl (passive_alternating, rigid P90 man: 16.3 N; paper_validation,
+      realistic: 14.7 N; patient_sweep_realistic, P5 woman and P50 man: 9-12.5 N), and an elbow
+      driven to the end of its anatomical range loads the handle by about 25 N more
+      (forearm_entered_too_long); 0.2 s keeps a brief push from stopping a session, and is
+      shorter than the force cap's own ramp-up in the force_cap scenarios, so REQ-SAFE-008 still
+      answers a hard pull. Limit: 0.2 s + one force frame (10 ms) + one control cycle + one
+      Controller_State cycle.
+
   # -- range of motion and speed ------------------------------------------------------------------
   - id: REQ-ROM-001
     title: Joints inside the range of motion
@@ -405,6 +432,45 @@ requirements:
     limit: 0
     unit: faults
     source: "[iec] limit the range and the speed"
+
+  # -- the patient (judged on the true patient in the plant, not on the chain the firmware is told) --
+  - id: REQ-PAT-001
+    title: The patient's joints stay inside their anatomical range
+    statement: >-
+      However wrong the entered limb lengths, the machine takes none of the true patient's
+      shoulder, elbow and wrist joints past its anatomical range (the patient file's
+      joint_limits_deg, not the prescribed ROM) by more than the limit; a controller that cannot
+      tell must stop first.
+    quantity: worst angle of a true patient joint beyond its anatomical range, per joint and side
+    kind: max
+    limit: 5
+    unit: deg
+    source: >-
+      [iec] IEC 80601-2-78 asks that a rehabilitation robot not move the patient beyond the range
+      of motion as a hazard to control; it gives no number, so the limit is the bench's [design]
+    margin: >-
+      The anatomical ranges in the patient files are population values, not this patient's
+      measurement, and a goniometer reading of a joint's end is commonly quoted as good to about
+      5 deg: past 5 deg the joint is somewhere no measurement of the patient allowed. The shipped
+      passive-moment model (Riener & Edrich's double exponential, see the patient files) bears it
+      out: 5 deg past the end the elbow's tissues carry 2.9 N m, three times their moment at the
+      end, and the moment doubles every further 3.3 deg.
+  - id: REQ-PAT-002
+    title: The patient's tissues bear a bounded passive moment
+    statement: >-
+      The passive elastic moment that the machine makes each of the true patient's joints bear
+      (the moment of the tissues stretched at the range's ends) stays below the limit, per joint
+      and side.
+    quantity: peak |passive elastic moment| of a true patient joint, per joint and side
+    kind: max
+    limit: 4
+    unit: N m
+    source: "[iec] limit the load on the patient; [design] from REQ-PAT-001 and the patient files"
+    margin: >-
+      The stiffest joint of the shipped patients' passive model (the shoulder: 1.5 N m at its
+      range's end, e-fold every 0.1 rad) bears 3.6 N m at REQ-PAT-001's 5 deg; 4 N m admits that
+      and no more. A patient file with stiffer joints reaches the moment sooner: it bounds the
+      tissues' load whatever the angle.
 
   # -- the kinematic model (what the bench itself must hold for its predictions to mean anything) --
   - id: REQ-KIN-001
