@@ -290,7 +290,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_FAILED
-    return EXIT_OK if all(r.passed for r in results) else EXIT_FAILED
+    from bench.report import exit_code
+
+    # as bench show: a scenario the firmware cannot run is counted apart, never as passed
+    return exit_code(results)
 
 
 def _add(writer: Any, out: Any, items: dict[int, Any], results: list[Any], progress: Any) -> None:

@@ -5,7 +5,9 @@ Each faulty firmware (``bench/controller/faulty.py``) is the reference with one 
 a deadline, one side only, one mode only, timing, a protocol detail, setup, bend, active mode or
 command handling. The scenario of each case is a shipped one (``scenarios/``) where one catches
 it, so the test also proves that the shipped suite does; a short one of ``runs/`` otherwise.
-``bench faulty`` runs the whole table as a campaign."""
+``bench faulty`` runs the whole table as a campaign. The cases on the longer scenarios are
+marked ``campaign`` and left out of CI's run (``-m "not realtime and not campaign"``);
+``python -m pytest -m campaign tests/scenario/test_scn_faulty.py`` runs them."""
 
 from __future__ import annotations
 
@@ -104,6 +106,19 @@ CASES = [
 ]  # fmt: skip
 
 
+#: cases on long scenarios (30 s of simulated time or more): run by -m campaign and bench faulty
+CAMPAIGN = {
+    "slow_clock", "hard_stop", "speed_ignored", "resistance_inverted", "one_sided_bend",
+    "bend_reversed", "short_hold", "setup_ignores_fore_aft", "ready_early", "weak_dead_band",
+    "no_cycle_reset",
+}  # fmt: skip
+
+
+def _case(kind: str, *rest: str) -> object:
+    marks = [pytest.mark.campaign] if kind in CAMPAIGN else []
+    return pytest.param(kind, *rest, marks=marks, id=kind)
+
+
 def _runs(path: str, firmware: str) -> list[ScenarioResult]:
     """Every item of the file until the first that fails."""
     out = []
@@ -122,14 +137,19 @@ def test_every_faulty_firmware_has_a_case_and_a_catcher_in_the_shipped_suite() -
         assert path.startswith("scenarios/") and (ROOT / path).is_file(), (kind, path)
 
 
-@pytest.mark.parametrize("path", sorted({c[1] for c in CASES}))
+def _path_param(path: str) -> object:
+    quick = any(c[1] == path and c[0] not in CAMPAIGN for c in CASES)
+    return pytest.param(path, marks=[] if quick else [pytest.mark.campaign], id=path)
+
+
+@pytest.mark.parametrize("path", [_path_param(p) for p in sorted({c[1] for c in CASES})])
 def test_the_reference_firmware_passes(path: str) -> None:
     for result in _runs(path, "reference"):
         failed = "; ".join(c.describe() for c in result.failed_checks)
         assert result.passed, f"{result.name}: {result.ended.value} {result.error} {failed}"
 
 
-@pytest.mark.parametrize(("fault", "path", "check", "fragment"), CASES)
+@pytest.mark.parametrize(("fault", "path", "check", "fragment"), [_case(*c) for c in CASES])
 def test_a_faulty_firmware_fails_the_check_that_catches_it(
     fault: str, path: str, check: str, fragment: str
 ) -> None:
