@@ -7,6 +7,8 @@ the last setpoints, the setup axes their targets), so the two see the same input
 they agree; the HMI sends random commands with random parameters, the e-stop is pressed now and
 then, and a few frames are broken on purpose: flipped bits, wrong lengths, values outside their
 range with a good CRC, repeated and skipped counters, extended, remote and unknown frames.
+Faults are followed by RESET and SETUP again, so the recovery paths are compared as well; one
+more episode has a patient too tall for the machine, so that its setup approach faults range.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from typing import Any
 
 import can
 import pytest
+from conftest import ROOT
 
 from bench.canbus import BenchClock, open_bus
 from bench.canbus.binding import load_binding
@@ -27,6 +30,8 @@ from bench.canbus.crc import e2e_crc
 from bench.device import load_device
 from bench.firmware import FirmwareContext, make_firmware
 from bench.rig import unique_virtual_channel
+from bench.scenario import load_scenario
+from bench.scenario.runner import ScenarioRun
 
 AXES = ("LeftHandleX", "LeftHandleZ", "LeftHandlePhi", "RightHandleX", "RightHandleZ",
         "RightHandlePhi")  # fmt: skip
@@ -39,9 +44,14 @@ NODES = (*AXES, "TailStepper", "SetupActuators", "LeftForceSensor", "RightForceS
 class EchoMachine:
     """The frames of one 5 ms step, built from what the firmware sent in the last one."""
 
-    def __init__(self, codec: Codec, seed: int) -> None:
+    def __init__(self, codec: Codec, seed: int, tall: bool = False) -> None:
         self.codec = codec
         self.rng = random.Random(seed)
+        #: the patient's abdomen-to-shoulder length and the support's fore-aft target; a tall
+        #: patient's start pose is beyond the handle travel, and the handles start near its
+        #: end, so that the setup approach soon faults range
+        self.abdomen_to_shoulder, self.fore_aft = (0.8, 1.05) if tall else (0.45, 0.9)
+        self.start = dict(START, X=1.59) if tall else START
         self.counter: dict[str, int] = defaultdict(int)
         self.setpoint: dict[str, dict[str, float]] = {}
         self.setup = {"BedLift": 0.55, "SupportHeight": 0.25, "SupportForeAft": 0.9}
@@ -113,7 +123,7 @@ class EchoMachine:
             state = 4 if enabled else (1 if sp is None or int(sp["Command"]) == 0 else 2)
             if r.random() < 0.00002:
                 state = 7  # a drive fault now and then
-            pos = sp["Position"] if sp is not None else START[axis.split("Handle")[1]]
+            pos = sp["Position"] if sp is not None else self.start[axis.split("Handle")[1]]
             vel = sp["VelocityFF"] if enabled and sp is not None else 0.0
             out.append(self._frame(f"{axis}_Status", {"State": state, "Position": pos,
                                                       "Velocity": vel}))  # fmt: skip
@@ -157,12 +167,14 @@ class EchoMachine:
                 out.append(self._frame("Hmi_RomShoulder", {"Min": 0.95, "Max": 2.3}))
                 out.append(self._frame("Hmi_RomElbow", {"Min": 0.6, "Max": 1.5}))
                 out.append(self._frame("Hmi_RomWrist", {"Min": 0.05, "Max": 0.75}))
-                out.append(self._frame("Hmi_PatientSetup", {"AbdomenToShoulder": 0.45,
+                out.append(self._frame("Hmi_PatientSetup", {"AbdomenToShoulder":
+                                                            self.abdomen_to_shoulder,
                                                             "UpperArm": 0.333, "Forearm": 0.253,
                                                             "WristToGrip": 0.0772}))  # fmt: skip
                 out.append(self._frame("Hmi_SetupTargets", {"BedLift": 0.55,
                                                             "SupportHeight": 0.24,
-                                                            "SupportForeAft": 0.9}))  # fmt: skip
+                                                            "SupportForeAft":
+                                                            self.fore_aft}))  # fmt: skip
         broken = []
         for f in out:
             spec = self.codec.by_id(f[0])
@@ -243,13 +255,13 @@ def _odd_frames(rng: random.Random) -> list[can.Message]:
     return [can.Message(arbitration_id=0x555, data=b"\x01\x02")]
 
 
-EPISODES = 8  # fresh firmwares each: a fault during motion leaves both unable to set up again
+EPISODES = 8  # fresh firmwares each, so that every episode starts from boot
 EPISODE_STEPS = 3000  # 15 s of bench time
 
 
-def _episode(seed: int, lib: Path, seen: dict[str, set[int]]) -> None:
+def _episode(seed: int, lib: Path, seen: dict[str, set[int]], tall: bool = False) -> None:
     codec = default_codec()
-    machine = EchoMachine(codec, seed)
+    machine = EchoMachine(codec, seed, tall)
     odd = random.Random(seed + 100)
     c_fw, ref = Harness(f"sil:{lib}"), Harness("reference")
     state_id = codec.spec("Controller_State").frame_id
@@ -287,6 +299,7 @@ def test_the_c_firmware_answers_every_step_as_the_reference_does(example_lib: Pa
     seen: dict[str, set[int]] = {"state": set(), "mode": set(), "fault": set()}
     for seed in range(EPISODES):
         _episode(seed, example_lib, seen)
+    _episode(EPISODES, example_lib, seen, tall=True)
     # the inputs must have driven both through every state, mode and fault code
     assert seen["state"] == set(range(8)), seen
     assert seen["mode"] == set(range(5)), seen
@@ -304,3 +317,24 @@ def _show(codec: Codec, frame: tuple[int, bytes] | None) -> str:
     shown = {k: (round(v, 6) if isinstance(v, float) and math.isfinite(v) else v)
              for k, v in values.items()}  # fmt: skip
     return f"{spec.name} {shown}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["estop_sync", "drive_fault_sync"])
+def test_after_a_fault_in_motion_the_c_firmware_recovers_with_the_references_can_log(
+    name: str, example_lib: Path, tmp_path: Path
+) -> None:
+    """RESET, the nodes' fault reset, SETUP and a second session: the recovery paths, frame
+    for frame the reference's (the first parametrisation of the scenario)."""
+    scenario = load_scenario(ROOT / "scenarios" / "safety" / f"{name}.yaml")[0]
+    logs = []
+    for firmware, sub in ((f"sil:{example_lib}", "c"), ("reference", "ref")):
+        out = ScenarioRun(scenario, firmware=firmware, report_dir=tmp_path / sub).run()
+        failed = [c.describe() for c in out.result.failed_checks]
+        assert out.result.passed, f"{firmware}: {failed} {out.result.error or ''}"
+        assert out.log_path is not None
+        logs.append(out.log_path.read_text().splitlines())
+    c_log, ref_log = logs
+    for i, (x, y) in enumerate(zip(c_log, ref_log, strict=False)):
+        assert x == y, f"{name}: the C firmware's CAN log departs at line {i + 1}: {x!r} vs {y!r}"
+    assert len(c_log) == len(ref_log), f"{name}: {len(c_log)} vs {len(ref_log)} frames"
