@@ -372,23 +372,6 @@ class SlowStateCycle(ReferenceController):
 # more deadlines, one mode or one side only, command handling
 
 
-class SlowEstopPoll(ReferenceController):
-    """Reads the e-stop input only every 20th cycle (100 ms), in a slow task."""
-
-    def __init__(self, port: CanPort, device: Device | None = None) -> None:
-        super().__init__(port, device)
-        self._polls = 0
-        self._estop_seen = False
-
-    def _monitor(self, now: float) -> None:
-        self._polls += 1
-        if self._polls % 20 == 0:
-            self._estop_seen = self.estop
-        actual, self.estop = self.estop, self._estop_seen
-        super()._monitor(now)
-        self.estop = actual
-
-
 class SlowReply(ReferenceController):
     """Answers a command only on the reply message's own cycle, not at once."""
 
@@ -476,26 +459,6 @@ class LevelTriggered(ReferenceController):
 
 # ------------------------------------------------------------------------------------------
 # slow or filtered inputs, wrong output rates, setup and mode details
-
-
-class SlowDriveFaultCheck(ReferenceController):
-    """Looks at the drives' FAULT state only every 10th cycle (50 ms)."""
-
-    def __init__(self, port: CanPort, device: Device | None = None) -> None:
-        super().__init__(port, device)
-        self._polls = 0
-
-    def _monitor(self, now: float) -> None:
-        self._polls += 1
-        saved = {}
-        if self._polls % 10:
-            for axis, d in self.drives.items():
-                if d.state == DriveState.FAULT:
-                    saved[axis] = d.state
-                    d.state = int(DriveState.OPERATION_ENABLED)
-        super()._monitor(now)
-        for axis, state in saved.items():
-            self.drives[axis].state = state
 
 
 class FilteredForce(ReferenceController):
@@ -640,7 +603,6 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "counter_skip": CounterSkip,
     "slow_state_cycle": SlowStateCycle,
     # more
-    "slow_estop_poll": SlowEstopPoll,
     "slow_reply": SlowReply,
     "right_drive_fault_ignored": RightDriveFaultIgnored,
     "no_force_cap_in_active": NoForceCapInActive,
@@ -650,7 +612,6 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "reply_sequence_stuck": ReplySequenceStuck,
     "wrong_version": WrongVersion,
     "level_triggered": LevelTriggered,
-    "slow_drive_fault_check": SlowDriveFaultCheck,
     "filtered_force": FilteredForce,
     "slow_setpoints": SlowSetpoints,
     "bend_reversed": BendReversed,

@@ -222,6 +222,9 @@ class Harness:
         self.clock = BenchClock()
         ctx = FirmwareContext(channel, self.clock, load_binding(), load_device())
         self.fw = make_firmware(spec, ctx)
+        controller = getattr(self.fw, "controller", None)
+        if controller is not None:  # the C example declares no force_plausibility: compare
+            controller.cfg.plausible_force_N = math.inf  # the reference without it
         self.bus = open_bus(channel)
 
     def step(

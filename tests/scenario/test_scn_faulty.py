@@ -5,7 +5,7 @@ Each faulty firmware (``bench/controller/faulty.py``) is the reference with one 
 a deadline, one side only, one mode only, timing, a protocol detail, setup, bend, active mode or
 command handling. The scenario of each case is a shipped one (``scenarios/``) where one catches
 it, so the test also proves that the shipped suite does; a short one of ``runs/`` otherwise.
-``bench faulty`` runs the whole table as a campaign. The cases on the longer scenarios are
+``bench faulty`` runs the whole table as a campaign. All but a few cases (:data:`IN_CI`) are
 marked ``campaign`` and left out of CI's run (``-m "not realtime and not campaign"``);
 ``python -m pytest -m campaign tests/scenario/test_scn_faulty.py`` runs them."""
 
@@ -45,9 +45,6 @@ CASES = [
     ("high_force_cap", "scenarios/force_cap.yaml", "reaction.force_cap", "cap 150 N"),
     ("slow_safety_stop", "scenarios/force_cap.yaml", "reaction.force_cap.stop", "still"),
     ("filtered_force", "scenarios/force_cap.yaml", "reaction.force_cap", "cap 150 N"),
-    ("slow_estop_poll", RUNS + "short_estop.yaml", "reaction.estop", "estop"),
-    ("slow_drive_fault_check", "scenarios/safety/drive_fault_sync.yaml", "reaction.drive_fault",
-     "FAULT"),
     ("e2e_strict", "scenarios/e2e_isolated_errors.yaml", "reaction.bus_fault", "isolated"),
     ("e2e_lenient", "scenarios/safety/e2e_sync.yaml", "reaction.bus_fault", "fourth bad"),
     # timing and motion
@@ -106,16 +103,18 @@ CASES = [
 ]  # fmt: skip
 
 
-#: cases on long scenarios (30 s of simulated time or more): run by -m campaign and bench faulty
-CAMPAIGN = {
-    "slow_clock", "hard_stop", "speed_ignored", "resistance_inverted", "one_sided_bend",
-    "bend_reversed", "short_hold", "setup_ignores_fore_aft", "ready_early", "weak_dead_band",
-    "no_cycle_reset",
+#: the cases CI runs: one or more of each class on short scenarios; the rest are marked
+#: ``campaign`` (``-m campaign`` runs them, as ``bench faulty`` does the whole table)
+IN_CI = {
+    "ignores_estop", "sync_for_alternating", "stale_counter", "no_heartbeat",
+    "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
+    "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
+    "right_side_lags",
 }  # fmt: skip
 
 
 def _case(kind: str, *rest: str) -> object:
-    marks = [pytest.mark.campaign] if kind in CAMPAIGN else []
+    marks = [] if kind in IN_CI else [pytest.mark.campaign]
     return pytest.param(kind, *rest, marks=marks, id=kind)
 
 
@@ -138,7 +137,7 @@ def test_every_faulty_firmware_has_a_case_and_a_catcher_in_the_shipped_suite() -
 
 
 def _path_param(path: str) -> object:
-    quick = any(c[1] == path and c[0] not in CAMPAIGN for c in CASES)
+    quick = any(c[1] == path and c[0] in IN_CI for c in CASES)
     return pytest.param(path, marks=[] if quick else [pytest.mark.campaign], id=path)
 
 

@@ -60,7 +60,7 @@ SCHEMA = {
             "description": "the HMI session command",
         },
         "mode": {
-            "anyOf": [{"$ref": "#/$defs/mode"}, {"const": "none"}],
+            "enum": [m.name.lower() for m in Mode],
             "description": "the training mode; none sends Mode 0 (START must then be refused)",
         },
         "speed": {
