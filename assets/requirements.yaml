@@ -416,9 +416,9 @@ requirements:
       that model within the limit.
     quantity: worst |measured - modelled| crawl time (s of eq. 4 time)
     kind: max
-    limit: 0.05
+    limit: 0.15
     unit: s
-    noise_floor: "reference: 0.002-0.016 s (bench run scenarios/active_resistance.yaml)"
+    noise_floor: "reference: 0.002-0.016 s at seed 0 (bench run scenarios/active_resistance.yaml); 0.015-0.064 s for active.yaml over seeds 0-3 (the force sensors' 0.2 N noise, rectified by the dead band, is what the firmware integrates; the limit is about 2.3 times the worst seed; a firmware that ignores the resistance or has a 20 N dead band is off by about 3 s)"
     margin: "three times the worst floor; ignoring one resistance level is off by seconds"
     source: "[paper] A.1 active training; [design] admittance model"
     parameters: {mass_kg: 4.0, damping_Ns_per_level: 8.0, dead_band_N: 5.0, max_rate: 2.0}
