@@ -16,6 +16,7 @@ saved record stay on disk.
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import math
 import signal
@@ -112,6 +113,23 @@ class FirmwareSilent(BenchError):
     """The firmware stopped sending its heartbeat."""
 
 
+@contextlib.contextmanager
+def _no_full_gc(on: bool) -> Iterator[None]:
+    """On the wall clock, no automatic full garbage collection while the scenario runs: with
+    the record's objects a full pass takes 40-70 ms, longer than the bench may fall behind
+    (the wall_clock check's 45 ms). Young generations are still collected; the full pass runs
+    once the scenario is over."""
+    if not on:
+        yield
+        return
+    before = gc.get_threshold()
+    gc.set_threshold(before[0], before[1], 1_000_000)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*before)
+
+
 class ScenarioRun:
     """One execution of one scenario (see :func:`run_scenario`).
 
@@ -181,7 +199,7 @@ class ScenarioRun:
             self.report_dir.mkdir(parents=True, exist_ok=True)
             log_path = self.report_dir / f"{file_stem(self.s.full_id)}{LOG_SUFFIX}"
         try:
-            with sigterm_as_interrupt(self.sigterm):
+            with sigterm_as_interrupt(self.sigterm), _no_full_gc(self.clock == "realtime"):
                 not_applicable = self._compose_and_step(log_path, wall0)
             if not_applicable is not None:
                 return not_applicable
@@ -477,10 +495,10 @@ class ScenarioRun:
                 )
             if st in (State.RUNNING, State.SETUP):
                 sent = "STOP"
-                self.console.command(Command.STOP)
+                self._recover(Command.STOP)
             elif st is not State.STOPPING:  # a stop under way is waited out
                 sent = "RESET"
-                self.console.command(Command.RESET)
+                self._recover(Command.RESET)
             wait = min(RETRY_S, end - rig.now_s)
             try:
                 rig.run_until(lambda: self.state() in ok, wait, "back to idle")
@@ -538,6 +556,13 @@ class ScenarioRun:
         requirements: tuple[str, ...] = (),
     ) -> None:
         self.checks.append(CheckResult(name, value, limit, unit, True, "", line, requirements))
+
+    def _recover(self, command: Command) -> None:
+        """A command of the bench's own, to bring an external firmware back to idle: recorded
+        (its reply and the state change it makes are the firmware's answers to it) and marked
+        ``recovery`` (a reply is not required: the first may be lost to a counter jump)."""
+        sent = self.console.command(command)
+        self.builder.hmi_command(sent.t_s, int(command), command.name.lower(), recovery=True)
 
     def on_command(self, sent: SessionRequest, rom: JointRanges | None) -> None:
         """Record a console command with the session it asks for (SI values)."""

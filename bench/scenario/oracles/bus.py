@@ -316,7 +316,10 @@ def bench_jitter(record: RunRecord) -> tuple[float, str]:
 def command_replies(record: RunRecord, check: Check) -> CheckResult:
     """Every command the console sent is answered by a reply naming it within the limit."""
     lim = limit(check, "max_s", "REQ-PROT-004")
-    cmds = [e for e in record.events_of(HMI_COMMAND) if int(e.info.get("command", 0)) != 0]
+    every = [e for e in record.events_of(HMI_COMMAND) if int(e.info.get("command", 0)) != 0]
+    # the bench's own RESET/STOP bringing an external firmware to idle needs no reply (the
+    # first may be lost to a counter jump), but a reply to it answers a command
+    cmds = [e for e in every if not e.info.get("recovery")]
     if not cmds:
         return not_judged(check, "command_replies: the console sent no command", "ms")
     worst: tuple[float, str, float] | None = None
@@ -333,7 +336,7 @@ def command_replies(record: RunRecord, check: Check) -> CheckResult:
             worst = (d, name, ev.t_s)
         if d > lim:
             problems.append(f"{name} at t={ev.t_s:.3f} s answered after {d * 1e3:.0f} ms")
-    problems.extend(_extra_replies(record, cmds))
+    problems.extend(_extra_replies(record, every))
     value = None if worst is None else worst[0] * 1e3
     if problems:
         return result(
