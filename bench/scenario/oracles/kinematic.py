@@ -97,7 +97,9 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
     firmware was told (the entered patient): what the machine did, in the firmware's own joint
     coordinates. It equals the patient's measured joints when the patient is that chain; a
     patient who differs from it is judged by ``ik_consistency``, ``range_of_motion`` and the
-    patient checks, not here."""
+    patient checks, not here. On the wall clock the bench's measured lateness
+    (:func:`bench.scenario.oracles.bus.bench_jitter`) blurs when a sample was taken: an error
+    within the prediction's own motion over that blur is not counted."""
 
     def errors(side: str) -> tuple[FloatArray, str]:
         s = record.sides[side]
@@ -106,7 +108,14 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
         if m.any():
             q_machine = ik(record.arm, s.handle_pose[m]).q
             err[m] = np.abs(wrap(q_machine - s.q_pred_rad[m]))
+            if blur_s > 0 and m.sum() > 1:  # on the wall clock: the time axis is this blurred
+                rate = np.abs(np.gradient(s.q_pred_rad[m], record.t_s[m], axis=0))
+                err[m] = np.maximum(err[m] - rate * blur_s, 0.0)
         return err, "" if m.any() else "no crawl session was predicted"
+
+    from bench.scenario.oracles.bus import bench_jitter
+
+    blur_s = bench_jitter(record)[0]  # 0 on the virtual clock
 
     return _per_side(record, check, "tracking", "REQ-MOT-001", errors, ("q_machine", "q_pred"))
 
