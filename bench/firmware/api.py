@@ -115,9 +115,12 @@ FirmwareFactory = Callable[[FirmwareContext], Firmware]
 def run_on_wall_clock(fw: Firmware, clock: BenchClock, duration_s: float | None = None) -> int:
     """Step a lockstep firmware once per period on the wall clock (``bench firmware``).
 
-    Bench time follows the schedule (period multiples, as a lockstep step expects); a late step
-    runs at once and the schedule does not drift. Returns the number of steps; raises
-    FirmwareDied when the firmware dies, KeyboardInterrupt on Ctrl-C.
+    Bench time follows the schedule (period multiples, as a lockstep step expects); a step
+    late by less than a period runs at once and the schedule does not drift. After a longer
+    stall (the host or the bus blocked) the missed cycles are skipped, as a real controller's
+    timer would: replaying them back to back would flood the bus with setpoints at several
+    times their cycle. Returns the number of steps; raises FirmwareDied when the firmware dies,
+    KeyboardInterrupt on Ctrl-C.
     """
     import time
 
@@ -126,12 +129,15 @@ def run_on_wall_clock(fw: Firmware, clock: BenchClock, duration_s: float | None 
     period_ns = max(1, to_ns(fw.period_s))
     base_ns = -(-clock.now_ns // period_ns) * period_ns  # the next multiple of the period
     start = time.monotonic()
-    i = 0
+    i = steps = 0
     while duration_s is None or i * fw.period_s < duration_s:
         clock.advance_to((base_ns + i * period_ns) / 1e9)
         fw.step()
+        steps += 1
         i += 1
         lag = start + i * fw.period_s - time.monotonic()
         if lag > 0:
             time.sleep(lag)
-    return i
+        elif -lag >= fw.period_s:  # a stall: go on from the cycle that is due now
+            i += int(-lag / fw.period_s)
+    return steps

@@ -114,3 +114,35 @@ def test_an_external_firmware_needs_the_wall_clock() -> None:
 
     with pytest.raises(BenchError, match="runs on the wall clock: use --clock realtime"):
         BenchRig(firmware="external")
+
+
+def test_a_stalled_wall_clock_firmware_skips_the_cycles_it_missed() -> None:
+    """After a stall the standalone loop goes on from the cycle due now: replaying the missed
+    cycles back to back would flood the bus with setpoints at several times their cycle."""
+    import time
+
+    from bench.canbus import BenchClock
+    from bench.firmware.api import run_on_wall_clock
+
+    class Stalls:
+        period_s = 0.005
+
+        def __init__(self, clock: BenchClock) -> None:
+            self.clock = clock
+            self.times: list[float] = []
+            self.wall: list[float] = []
+
+        def step(self) -> None:
+            self.times.append(self.clock.now_s)
+            self.wall.append(time.monotonic())
+            if len(self.times) == 1:
+                time.sleep(0.1)  # twenty cycles blocked (a bus send that waited, a busy host)
+
+    clock = BenchClock()
+    fw = Stalls(clock)
+    steps = run_on_wall_clock(fw, clock, duration_s=0.2)  # type: ignore[arg-type]
+    assert steps == len(fw.times)
+    assert steps < 30, f"{steps} steps for 0.2 s of 5 ms cycles: the missed ones were replayed"
+    assert fw.times[1] >= 0.1, f"the step after the stall is at {fw.times[1]} s, not the due one"
+    bursts = sum(1 for a, b in zip(fw.wall[1:], fw.wall[2:], strict=False) if b - a < 0.001)
+    assert bursts <= 2, f"{bursts} steps less than 1 ms apart after the stall"
