@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 
 from bench.report.results import CheckResult
 from bench.scenario.model import Check, Scenario
-from bench.scenario.oracles.common import fail
+from bench.scenario.oracles.common import fail, tighten_only
 
 if TYPE_CHECKING:
     from bench.scenario.record import RunRecord
@@ -73,6 +73,22 @@ class CheckKind:
 
     def name_of(self, params: Mapping[str, Any]) -> str:
         return self.base_name(params) if self.base_name else self.name
+
+    @classmethod
+    def limited(
+        cls,
+        name: str,
+        schema: Mapping[str, Any],
+        judge: Judge,
+        rid: str,
+        *keys: str,
+        also: tuple[str, ...] = (),
+        **kw: Any,
+    ) -> CheckKind:
+        """A kind verifying requirement ``rid`` (and ``also``), whose parameters ``keys`` may
+        tighten ``rid``'s limit in a scenario but never loosen it."""
+        rids = (rid, *also)
+        return cls(name, schema, judge, lambda p: rids, tighten_only(rid, *keys), **kw)
 
 
 CHECK_KINDS: dict[str, CheckKind] = {}

@@ -25,7 +25,6 @@ from bench.scenario.oracles.common import (
     obj,
     result,
     state_name,
-    tighten_only,
 )
 from bench.scenario.record import (
     BUS_FAULT_END,
@@ -475,20 +474,21 @@ register(
         e2e,
         lambda p: ("REQ-SAFE-009", "REQ-PROT-001"),
     ),
-    CheckKind(
+    CheckKind.limited(
         "cycle_times",
         obj("REQ-PROT-002/005: cyclic messages within their DBC cycle time", tol_pct=_POS),
         cycle_times,
-        lambda p: ("REQ-PROT-002", "REQ-PROT-005"),
-        tighten_only("REQ-PROT-002", "tol_pct"),
+        "REQ-PROT-002",
+        "tol_pct",
+        also=("REQ-PROT-005",),
         implicit=True,
     ),
-    CheckKind(
+    CheckKind.limited(
         "command_replies",
         obj("REQ-PROT-004: every command answered in time", max_ms=_POS),
         command_replies,
-        lambda p: ("REQ-PROT-004",),
-        tighten_only("REQ-PROT-004", "max_s"),
+        "REQ-PROT-004",
+        "max_s",
         implicit=True,
     ),
     CheckKind(
@@ -498,12 +498,12 @@ register(
         lambda p: ("REQ-PROT-005",),
         implicit=True,
     ),
-    CheckKind(
+    CheckKind.limited(
         "bus_load",
         obj("REQ-PROT-007: the bus load", max_pct=_POS),
         bus_load,
-        lambda p: ("REQ-PROT-007",),
-        tighten_only("REQ-PROT-007", "max_pct"),
+        "REQ-PROT-007",
+        "max_pct",
         implicit=True,
     ),
 )

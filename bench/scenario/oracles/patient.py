@@ -31,7 +31,6 @@ from bench.scenario.oracles.common import (
     obj,
     result,
     sides_of,
-    tighten_only,
 )
 from bench.scenario.record import FloatArray, RunRecord
 
@@ -156,7 +155,7 @@ _JOINT = {"enum": ["all", *JOINTS], "description": "one joint (default all)"}
 _SIDE = {"$ref": "#/$defs/side"}
 
 register(
-    CheckKind(
+    CheckKind.limited(
         "overstretch",
         obj(
             "REQ-PAT-001: the true patient's joints past their anatomical range, per joint and "
@@ -166,11 +165,11 @@ register(
             joint=_JOINT,
         ),
         overstretch,
-        lambda p: ("REQ-PAT-001",),
-        tighten_only("REQ-PAT-001", "max_rad"),
+        "REQ-PAT-001",
+        "max_rad",
         basis="true",
     ),
-    CheckKind(
+    CheckKind.limited(
         "passive_moment",
         obj(
             "REQ-PAT-002: the peak passive elastic moment of the true patient's joints, per "
@@ -180,8 +179,8 @@ register(
             joint=_JOINT,
         ),
         passive_moment,
-        lambda p: ("REQ-PAT-002",),
-        tighten_only("REQ-PAT-002", "max_Nm"),
+        "REQ-PAT-002",
+        "max_Nm",
         basis="true",
     ),
 )

@@ -30,7 +30,6 @@ from bench.scenario.oracles.common import (
     obj,
     result,
     states_at_samples,
-    tighten_only,
     wrap,
 )
 from bench.scenario.record import HMI_COMMAND, BoolArray, FloatArray, RunRecord
@@ -462,15 +461,15 @@ def _stops_a_crawl(s: Any) -> bool:
 _POS = POSITIVE
 
 register(
-    CheckKind(
+    CheckKind.limited(
         "period",
         obj("REQ-MOT-002: the crawl period (default 24 s / speed)", expected_s=_POS, tol_s=_POS),
         period,
-        lambda p: ("REQ-MOT-002",),
-        tighten_only("REQ-MOT-002", "tol_s"),
+        "REQ-MOT-002",
+        "tol_s",
         basis="entered",
     ),
-    CheckKind(
+    CheckKind.limited(
         "phase",
         obj(
             "REQ-MOT-003: right shoulder behind the left (default from the mode)",
@@ -478,8 +477,8 @@ register(
             tol_deg=_POS,
         ),
         phase,
-        lambda p: ("REQ-MOT-003",),
-        tighten_only("REQ-MOT-003", "tol_rad"),
+        "REQ-MOT-003",
+        "tol_rad",
         basis="entered",
     ),
     CheckKind(
@@ -492,7 +491,7 @@ register(
         cycle_count,
         lambda p: ("REQ-MOT-006",),
     ),
-    CheckKind(
+    CheckKind.limited(
         "crawl_start",
         obj(
             "REQ-MOT-004: the crawl begins within the limit of the "
@@ -500,8 +499,8 @@ register(
             max_ms=_POS,
         ),
         crawl_start,
-        lambda p: ("REQ-MOT-004",),
-        tighten_only("REQ-MOT-004", "max_s"),
+        "REQ-MOT-004",
+        "max_s",
         implicit=True,
         applies=_has_start(CRAWL),
     ),
@@ -516,12 +515,12 @@ register(
         implicit=True,
         applies=_has_start(CRAWL),
     ),
-    CheckKind(
+    CheckKind.limited(
         "stop_ramp",
         obj("REQ-MOT-005: from an HMI STOP to ready", max_s=_POS),
         stop_ramp,
-        lambda p: ("REQ-MOT-005",),
-        tighten_only("REQ-MOT-005", "max_s"),
+        "REQ-MOT-005",
+        "max_s",
         implicit=True,
         applies=_stops_a_crawl,
     ),
