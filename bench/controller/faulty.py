@@ -7,8 +7,9 @@ one a real firmware could make.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,17 @@ from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device.model import Device
 from bench.kinematics.session import CrawlPlan
 from bench.protocol import DriveCommand, DriveState, StepperCommand
+
+
+@contextlib.contextmanager
+def _seen_as(obj: Any, name: str, value: Any) -> Iterator[None]:
+    """Within the block ``obj.name`` reads ``value``: the bug's view of one input or setting."""
+    kept = getattr(obj, name)
+    setattr(obj, name, value)
+    try:
+        yield
+    finally:
+        setattr(obj, name, kept)
 
 
 class IgnoresEstop(ReferenceController):
@@ -182,10 +194,8 @@ class LeftForceOnly(ReferenceController):
     """Compares only the left handle's force with the cap."""
 
     def _monitor(self, now: float) -> None:
-        right = self.force["right"]
-        self.force["right"] = (0.0, 0.0)
-        super()._monitor(now)
-        self.force["right"] = right
+        with _seen_as(self, "force", {**self.force, "right": (0.0, 0.0)}):
+            super()._monitor(now)
 
 
 class DrivesOnlyWatchdog(ReferenceController):
@@ -239,36 +249,24 @@ class ShortBend(ReferenceController):
     """Bends the tail 4 % short of the angle asked (a wrong gear ratio)."""
 
     def _begin_session(self, now: float, mode: Mode) -> None:
-        asked = self.hmi.bend_rad
-        self.hmi.bend_rad = asked * 0.96
-        try:
+        with _seen_as(self.hmi, "bend_rad", self.hmi.bend_rad * 0.96):
             super()._begin_session(now, mode)
-        finally:
-            self.hmi.bend_rad = asked
 
 
 class ShortHold(ReferenceController):
     """Holds the bend for half the time asked."""
 
     def _begin_session(self, now: float, mode: Mode) -> None:
-        asked = self.hmi.hold_s
-        self.hmi.hold_s = asked * 0.5
-        try:
+        with _seen_as(self.hmi, "hold_s", self.hmi.hold_s * 0.5):
             super()._begin_session(now, mode)
-        finally:
-            self.hmi.hold_s = asked
 
 
 class IgnoresResistance(ReferenceController):
     """Active mode at resistance 0 whatever the console sets."""
 
     def _active(self, now: float) -> None:
-        asked = self.hmi.resistance
-        self.hmi.resistance = 0.0
-        try:
+        with _seen_as(self.hmi, "resistance", 0.0):
             super()._active(now)
-        finally:
-            self.hmi.resistance = asked
 
 
 class SetupIgnoresForeAft(ReferenceController):
@@ -401,10 +399,8 @@ class NoForceCapInActive(ReferenceController):
         if self.sm.mode is not Mode.ACTIVE:
             super()._monitor(now)
             return
-        saved = dict(self.force)
-        self.force = {side: (0.0, 0.0) for side in saved}
-        super()._monitor(now)
-        self.force = saved
+        with _seen_as(self, "force", {side: (0.0, 0.0) for side in self.force}):
+            super()._monitor(now)
 
 
 class HmiWatchdogSyncOnly(ReferenceController):
@@ -471,17 +467,16 @@ class FilteredForce(ReferenceController):
     def _monitor(self, now: float) -> None:
         self._history.append(dict(self.force))
         del self._history[:-20]
-        actual = self.force
         n = len(self._history)
-        self.force = {
+        mean = {
             side: (
                 sum(h[side][0] for h in self._history) / n,
                 sum(h[side][1] for h in self._history) / n,
             )
-            for side in actual
+            for side in self.force
         }
-        super()._monitor(now)
-        self.force = actual
+        with _seen_as(self, "force", mean):
+            super()._monitor(now)
 
 
 class SlowSetpoints(ReferenceController):
@@ -511,12 +506,8 @@ class ResistanceInverted(ReferenceController):
     """Active mode: the damping falls as the resistance level rises (1 - level)."""
 
     def _active(self, now: float) -> None:
-        asked = self.hmi.resistance
-        self.hmi.resistance = 1.0 - asked
-        try:
+        with _seen_as(self.hmi, "resistance", 1.0 - self.hmi.resistance):
             super()._active(now)
-        finally:
-            self.hmi.resistance = asked
 
 
 class StopIgnoredInSetup(ReferenceController):
