@@ -25,8 +25,8 @@ from pathlib import Path
 
 from bench.canbus.codec import Codec, E2ESignals, default_dbc_path
 from bench.canbus.errors import CodecError
+from bench.device.axes import SERVO_AXES, SIDES
 from bench.errors import BusError
-from bench.plant.api import SERVO_AXES, SIDES
 from bench.yamlio import Document, load_schema, load_yaml, validate
 
 log = logging.getLogger(__name__)

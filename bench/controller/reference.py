@@ -56,6 +56,7 @@ from bench.controller.states import (
     State,
 )
 from bench.device import load_device
+from bench.device.axes import SERVO_AXES, SIDES
 from bench.device.model import JOINTS, ArmModel, Device, JointRanges, Range
 from bench.kinematics import ik
 from bench.kinematics.session import (
@@ -74,7 +75,6 @@ from bench.kinematics.single import (
     ik_one,
     joint_velocity_one,
 )
-from bench.plant.api import SERVO_AXES, SIDES
 from bench.protocol import (
     DriveCommand,
     DriveState,

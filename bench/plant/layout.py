@@ -18,10 +18,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from bench.device.axes import SIDES
 from bench.device.model import PATIENT_MODELS, Device, Range, ServoDrive, SetupAxis
 from bench.errors import PlantError
 
-SIDES = ("left", "right")
 GRAVITY_M_S2 = 9.81
 
 # Winter D.A. 2009, Table 4.1: head+neck 0.081, thorax+abdomen 0.355, pelvis 0.142 of body mass.

@@ -9,12 +9,14 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-SIDES = ("left", "right")
-HANDLE_AXES = ("handle_x", "handle_z", "handle_phi")
-SERVO_AXES = tuple(f"{side}.{axis}" for side in SIDES for axis in HANDLE_AXES)
-STEPPER_AXES = ("tail.bend",)
-SETUP_AXES = ("setup.bed_lift", "setup.support_height", "setup.support_fore_aft")
-ALL_AXES = SERVO_AXES + STEPPER_AXES + SETUP_AXES
+from bench.device.axes import (  # noqa: F401  (re-exported by bench.plant.api)
+    ALL_AXES,
+    HANDLE_AXES,
+    SERVO_AXES,
+    SETUP_AXES,
+    SIDES,
+    STEPPER_AXES,
+)
 
 
 class DriveStatus(enum.IntFlag):

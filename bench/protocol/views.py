@@ -16,11 +16,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from bench.device.axes import SERVO_AXES
+
 if TYPE_CHECKING:
     from bench.canbus.binding import Binding
 
-SIDES = ("left", "right")
-SERVO_AXES = tuple(f"{s}.{a}" for s in SIDES for a in ("handle_x", "handle_z", "handle_phi"))
 #: every device of the roles, longest first where one is a prefix of another
 DEVICES = (
     *SERVO_AXES,

@@ -16,7 +16,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
-SIDES = ("left", "right")
 JOINT_NAMES = ("shoulder", "elbow", "wrist")
 
 

@@ -27,13 +27,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bench.device.axes import SIDES
 from bench.report.results import ScenarioResult
 
 log = logging.getLogger(__name__)
 
 VIDEO_MODES = ("none", "failed", "all")
 DEFAULT_VIDEO = "failed"
-SIDES = ("left", "right")
 GHOST_RGB = np.array([0, 200, 255], dtype=np.float64)
 NOW_RGB = np.array([255, 0, 160], dtype=np.float64)
 SETUP_JOINTS = ("bed_lift", "support_height", "support_fore_aft")

@@ -16,7 +16,6 @@ from typing import Any, ClassVar
 
 from bench.device.model import Device, Range
 
-SIDES = ("left", "right", "both")
 CLOCKS = ("virtual", "realtime")
 DEFAULT_TIMEOUT_S = 120.0
 DEFAULT_BUS = "virtual"

@@ -34,8 +34,8 @@ def _enum(cls: Any, desc: str, skip: tuple[str, ...] = ()) -> dict[str, Any]:
 
 def build() -> dict[str, Any]:
     """The whole schema as a dict."""
+    from bench.device.axes import ALL_AXES, SIDES
     from bench.firmware import FEATURES
-    from bench.plant.api import ALL_AXES
     from bench.protocol import FaultCode, Mode, Reject, State
     from bench.scenario import oracles, steps
 
@@ -49,8 +49,8 @@ def build() -> dict[str, Any]:
         "reject": _enum(
             Reject, "why the HMI's last command was refused (bench.protocol.Reject, lower case)"
         ),
-        "axis": {"enum": list(ALL_AXES), "description": "a plant axis (bench.plant.api.ALL_AXES)"},
-        "side": {"enum": ["left", "right", "both"], "description": "which handle (default both)"},
+        "axis": {"enum": list(ALL_AXES), "description": "a machine axis (bench.device.axes)"},
+        "side": {"enum": [*SIDES, "both"], "description": "which handle (default both)"},
         "deg_range": {
             "type": "array",
             "items": {"type": "number"},

@@ -7,10 +7,11 @@ from collections.abc import Callable
 
 import numpy as np
 
+from bench.device.axes import SIDES
 from bench.device.model import Device
 from bench.plant.pybullet_plant import PybulletPlant
 
-SIDES = ("left", "right")
+__all__ = ["SIDES", "drive_poses", "machine_setpoints"]
 
 
 def machine_setpoints(device: Device, pose: np.ndarray) -> tuple[float, float, float]:

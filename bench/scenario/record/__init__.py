@@ -8,6 +8,7 @@ and kept on disk so it can be judged again.
 
 from __future__ import annotations
 
+from bench.device.axes import SERVO_AXES, SIDES
 from bench.scenario.record.builder import (
     RecordBuilder,
     SideSample,
@@ -27,10 +28,8 @@ from bench.scenario.record.model import (
     HEARTBEAT_LOSS_START,
     HMI_COMMAND,
     JOINTS,
-    SERVO_AXES,
     SETUP_AXES,
     SETUP_TARGETS,
-    SIDES,
     BoolArray,
     CommandSeries,
     Event,

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from bench.device.axes import SIDES
 from bench.device.model import ArmModel
 from bench.scenario.record.model import (
     BUS_FAULT_END,
@@ -25,7 +26,6 @@ from bench.scenario.record.model import (
     HEARTBEAT_LOSS_START,
     HMI_COMMAND,
     SETUP_TARGETS,
-    SIDES,
     CommandSeries,
     Event,
     FloatArray,

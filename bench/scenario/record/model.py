@@ -23,9 +23,7 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
-SIDES = ("left", "right")
 JOINTS = ("shoulder", "elbow", "wrist")
-SERVO_AXES = tuple(f"{s}.{a}" for s in SIDES for a in ("handle_x", "handle_z", "handle_phi"))
 SETUP_AXES = ("bed_lift", "support_height", "support_fore_aft")
 DEFAULT_DT_S = 0.005  # the 5 ms control period
 
