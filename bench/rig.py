@@ -36,7 +36,7 @@ from bench.nodes.base import NodeConfig
 from bench.nodes.hmi import HmiNode
 from bench.nodes.host import NodeHost, default_nodes
 from bench.plant import make_plant
-from bench.plant.api import Plant
+from bench.plant.api import SimulatedPlant
 from bench.protocol import NodeFault
 from bench.protocol.views import Views
 
@@ -72,7 +72,7 @@ class BenchRig:
         log_path: str | Path | None = None,
         node_step_s: float = 0.001,
         binding: Binding | None = None,
-        plant: Plant | None = None,
+        plant: SimulatedPlant | None = None,
         node_config: NodeConfig | None = None,
         gui: bool = False,
         patient_model: str | None = None,
@@ -211,9 +211,8 @@ class BenchRig:
         self.host.port.tx_taps.append(fn)
 
     def truth(self) -> Any:
-        """The simulator's ground truth now (``plant.ground_truth()``): for checks only."""
-        plant: Any = self.plant  # PybulletPlant; the Plant protocol will name it
-        return plant.ground_truth()
+        """The simulator's ground truth now (:meth:`SimulatedPlant.ground_truth`): checks only."""
+        return self.plant.ground_truth()
 
     def read(self, axis: str) -> Any:
         """An axis reading of the plant (what its drive or actuator measures)."""
@@ -255,7 +254,7 @@ class BenchRig:
         return self.now_s >= self._injected_until
 
     def _apply_efforts(self, t: float) -> None:
-        plant: Any = self.plant
+        plant = self.plant
         for side, (t0, t1, ramp, fx, fz) in list(self._efforts.items()):
             if t >= t1:
                 plant.set_patient_effort(side, 0.0, 0.0)

@@ -10,20 +10,20 @@ import importlib
 from typing import Any
 
 from bench.errors import PlantError
-from bench.plant.api import Plant
+from bench.plant.api import Plant, SimulatedPlant
 
 BACKENDS: dict[str, tuple[str, str]] = {
     "pybullet": ("bench.plant.pybullet_plant", "PybulletPlant"),
 }
 
 
-def make_plant(kind: str = "pybullet", *args: Any, **kwargs: Any) -> Plant:
+def make_plant(kind: str = "pybullet", *args: Any, **kwargs: Any) -> SimulatedPlant:
     """A new plant of backend ``kind``; the arguments go to the backend's constructor."""
     if kind not in BACKENDS:
         raise PlantError(f"unknown plant '{kind}' (plants: {', '.join(sorted(BACKENDS))})")
     module, cls = BACKENDS[kind]
-    plant: Plant = getattr(importlib.import_module(module), cls)(*args, **kwargs)
+    plant: SimulatedPlant = getattr(importlib.import_module(module), cls)(*args, **kwargs)
     return plant
 
 
-__all__ = ["BACKENDS", "Plant", "make_plant"]
+__all__ = ["BACKENDS", "Plant", "SimulatedPlant", "make_plant"]

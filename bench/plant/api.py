@@ -2,7 +2,8 @@
 
 The emulated CAN nodes drive a plant only through this interface, so the PyBullet plant and the
 small test doubles are interchangeable. Simulator truth (patient joint angles, handle poses,
-contact forces) is not part of it: it lives behind ``Plant.ground_truth``, for the checks only.
+contact forces) is not part of it: it lives behind ``SimulatedPlant.ground_truth``, which
+only the rig's checks and records use.
 
 Axis names:
   ``left.handle_x``, ``left.handle_z``, ``left.handle_phi`` and the same for ``right``
@@ -13,7 +14,7 @@ Axis names:
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from bench.plant.readings import (
     ALL_AXES,
@@ -28,6 +29,9 @@ from bench.plant.readings import (
     ForceReading,
 )
 
+if TYPE_CHECKING:
+    from bench.plant.truth import GroundTruth
+
 __all__ = [
     "SIDES",
     "HANDLE_AXES",
@@ -40,6 +44,7 @@ __all__ = [
     "AxisReading",
     "ForceReading",
     "Plant",
+    "SimulatedPlant",
 ]
 
 
@@ -81,3 +86,17 @@ class Plant(Protocol):
     def reset(self) -> None: ...
 
     def close(self) -> None: ...
+
+
+@runtime_checkable
+class SimulatedPlant(Plant, Protocol):
+    """A plant that also tells the simulator's truth: the rig's checks and records read it, the
+    emulated nodes never do (they see only :class:`Plant`)."""
+
+    def ground_truth(self) -> GroundTruth:
+        """A snapshot of the true machine and patient (not a sensor reading)."""
+        ...
+
+    def set_patient_effort(self, side: str, fx_N: float, fz_N: float) -> None:
+        """The patient pulls ``side``'s grip with (fx, fz) in the machine frame (N)."""
+        ...
