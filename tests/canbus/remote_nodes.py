@@ -10,14 +10,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from fakeplant import FakePlant  # noqa: E402
-
-from bench.canbus import load_binding, open_bus  # noqa: E402
-from bench.nodes import NodeHost, default_nodes  # noqa: E402
+from bench.canbus import load_binding, open_bus
+from bench.nodes import NodeHost, default_nodes
+from bench.testing import FakePlant
 
 
 def main() -> int:

@@ -114,12 +114,8 @@ def test_a_firmware_teams_own_dbc_is_used_without_code_changes(tmp_path: Path) -
     assert (spec.counter, spec.crc) == ("AliveCtr", "Chk")
 
     # and the emulated drive follows setpoints sent in the team's own message
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).parent))
-    from fakeplant import FakePlant
-
     from bench.nodes import NodeHost
+    from bench.testing import FakePlant
 
     clock = BenchClock()
     ch = f"virtual:fw-{tmp_path.name}"

@@ -6,12 +6,12 @@ from collections import Counter
 from collections.abc import Callable, Iterator
 
 import pytest
-from fakeplant import FakePlant
 
 from bench.canbus import BenchClock, CanPort, FaultInjector, FaultSpec, RxFrame, open_bus
 from bench.errors import InputError
 from bench.nodes import DriveNode, NodeHost
 from bench.protocol import DriveState, NodeFault
+from bench.testing import FakePlant
 
 STATUS = "LeftHandleX_Status"
 IN_300_MS = 61  # every 5 ms from the first step (t = 1 ms) to t = 300 ms

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import can
 import pytest
-from fakeplant import FakePlant
 
 from bench.canbus import BenchClock, BusLoadMeter, frame_bits, open_bus
 from bench.canbus.budget import budget
 from bench.nodes import NodeHost
+from bench.testing import FakePlant
 
 
 def test_frame_bits_worst_case() -> None:

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import can
 import pytest
-from fakeplant import FakePlant
 
 from bench.canbus import BenchClock, CanPort, Recorder, default_codec, open_bus
 from bench.errors import BusError
 from bench.nodes import NodeHost
+from bench.testing import FakePlant
 
 CODEC = default_codec()
 

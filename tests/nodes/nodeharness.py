@@ -5,11 +5,10 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Iterable
 
-from fakeplant import FakePlant
-
 from bench.canbus import BenchClock, CanPort, FaultInjector, FaultSpec, RxFrame, open_bus
 from bench.nodes import NodeConfig, NodeHost
 from bench.protocol import DriveCommand
+from bench.testing import FakePlant
 
 SETPOINT = {"left.handle_x": "LeftHandleX_Setpoint", "right.handle_phi": "RightHandlePhi_Setpoint"}
 

@@ -10,11 +10,11 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from fakeplant import FakePlant
 from nodeharness import Bench
 
 from bench.plant.api import SETUP_AXES, DriveFault
 from bench.protocol import SetupState
+from bench.testing import FakePlant
 
 TARGETS = {"BedLift": 0.6, "SupportHeight": 0.22, "SupportForeAft": 0.95}
 

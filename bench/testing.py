@@ -1,8 +1,13 @@
-"""A small deterministic stand-in for the Plant protocol: first-order axes, no physics.
+"""Test doubles for tests of the bench's parts and of a team's own nodes and bindings.
 
-Each enabled axis moves its position towards the commanded one with time constant ``tau_s``;
-effort is proportional to the error. Faults: a non-finite command (INVALID_COMMAND), the e-stop
-(ESTOP on every axis while pressed) and ``inject_fault`` for tests.
+:class:`FakePlant` is a small deterministic stand-in for the :class:`~bench.plant.api.Plant`
+protocol, without PyBullet: first-order axes, no physics. Each enabled axis moves its position
+towards the commanded one with time constant ``tau_s``; effort is proportional to the error.
+Faults: a non-finite command (INVALID_COMMAND), the e-stop (ESTOP on every axis while pressed)
+and :meth:`FakePlant.inject_fault`. The emulated CAN nodes run on it unchanged::
+
+    from bench.nodes import NodeHost, default_nodes
+    from bench.testing import FakePlant
 """
 
 from __future__ import annotations
@@ -19,6 +24,9 @@ from bench.plant.api import (
     ForceReading,
 )
 
+__all__ = ["HOME", "TRAVEL", "FakePlant"]
+
+#: where each axis starts (m, rad)
 HOME = {
     "left.handle_x": 1.2,
     "left.handle_z": 0.5,
@@ -31,6 +39,7 @@ HOME = {
     "setup.support_height": 0.20,
     "setup.support_fore_aft": 0.90,
 }
+#: each axis's travel: commands are clamped to it, the limit switches trip at its ends
 TRAVEL = {
     "left.handle_x": (0.8, 1.6),
     "left.handle_z": (0.05, 1.0),
@@ -56,6 +65,8 @@ class _Axis:
 
 
 class FakePlant:
+    """Every axis of the machine as a first-order lag; forces are set in ``forces``."""
+
     def __init__(self, dt_s: float = 0.001, tau_s: float = 0.01) -> None:
         self.dt_s = dt_s
         self.tau_s = tau_s
