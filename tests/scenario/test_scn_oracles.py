@@ -453,3 +453,9 @@ def test_phase_and_period_skip_an_approach_move_before_the_plan() -> None:
     for s in rec.sides.values():  # without the prediction the approach counts: phase is off
         s.predicted[:] = False
     assert not judge(rec, "phase", expected_rad=math.pi, tol_rad=2 * DEG).passed
+
+
+def test_the_shipped_scenario_schema_is_the_one_the_kinds_generate() -> None:
+    from bench.scenario import schema
+
+    assert schema.main(["--check"]) == 0, "stale: run python -m bench.scenario.schema"
