@@ -51,6 +51,12 @@ class AxisReading:
     status: DriveStatus
     fault_code: DriveFault
 
+    @property
+    def powered(self) -> bool:
+        """Driving its axis: neither disabled nor in fault. A drive at its torque, speed or
+        travel limit (or on an end switch) is still powered and still moves the arm."""
+        return not self.status & (DriveStatus.DISABLED | DriveStatus.FAULT)
+
 
 @dataclass(frozen=True)
 class ForceReading:

@@ -33,7 +33,7 @@ from bench.console import SessionRequest
 from bench.device.model import JointRanges
 from bench.errors import BenchError, BenchTimeout
 from bench.firmware import FirmwareDied
-from bench.plant.api import SIDES
+from bench.plant.api import HANDLE_AXES, SIDES
 from bench.protocol import Command, FaultCode, Reject, State
 from bench.report.files import file_stem
 from bench.report.results import CheckResult, Ending, ScenarioResult, Timeseries
@@ -379,7 +379,7 @@ class ScenarioRun:
         rig.tap_tx(tx)
         sample_ns = round(SAMPLE_S * 1e9)
         load_ns = 1_000_000_000
-        plant: Any = rig.plant
+        plant = rig.plant
         setup_axes = [f"setup.{a}" for a in SETUP_AXES]
         # a hard stop past the scenario's own bound (the steps check it between steps; boot
         # counts inside it): no step may run the bench on without end
@@ -396,10 +396,7 @@ class ScenarioRun:
             for side in SIDES:
                 arm = gt.arms[side]
                 f = plant.force(side)
-                enabled = all(
-                    plant.read(f"{side}.{a}").status == 0
-                    for a in ("handle_x", "handle_z", "handle_phi")
-                )
+                enabled = all(plant.read(f"{side}.{a}").powered for a in HANDLE_AXES)
                 sides[side] = SideSample.from_truth(
                     arm,
                     handle_force_N=math.hypot(f.fx_N, f.fz_N),
@@ -408,7 +405,8 @@ class ScenarioRun:
                 )
             stepper = plant.read("tail.bend")
             tail = TailSample(gt.tail_bend_rad, stepper.position)
-            setup = tuple(plant.read(a).position for a in setup_axes)
+            lift, height, fore_aft = (plant.read(a).position for a in setup_axes)
+            setup = (lift, height, fore_aft)
             b.sample(t, left=sides["left"], right=sides["right"], tail=tail, setup=setup)
             if now_ns % load_ns == 0:
                 b.bus_load_sample(t, 100.0 * r.meter.load(t))

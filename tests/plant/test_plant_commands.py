@@ -46,6 +46,28 @@ def test_setpoint_beyond_travel_is_clamped_and_flagged(plant: PybulletPlant) -> 
     assert abs(plant.read("left.handle_phi").velocity) < 10.0
 
 
+def test_a_drive_at_its_limits_is_powered_and_one_off_or_in_fault_is_not(
+    plant: PybulletPlant,
+) -> None:
+    # REQ-ROM-002 judges joint speeds "while the drives are powered": a drive saturating at its
+    # speed or torque limit is driving the arm at its fastest, and must count as powered
+    plant.command("left.handle_x", plant.device.machine.handle.travel_x_m.max + 0.5)
+    saturated = []
+    for _ in range(300):
+        plant.step(10)
+        r = plant.read("left.handle_x")
+        if r.status & (DriveStatus.VELOCITY_LIMIT | DriveStatus.TORQUE_LIMIT):
+            saturated.append(r)
+    assert saturated and all(r.powered for r in saturated)
+    assert max(abs(r.velocity) for r in saturated) > 0.1
+    plant.enable("left.handle_x", False)
+    assert not plant.read("left.handle_x").powered
+    assert plant.read("right.handle_x").powered
+    plant.set_estop(True)
+    plant.step()
+    assert not plant.read("right.handle_x").powered  # safe torque off: FAULT
+
+
 @pytest.mark.parametrize("bad", [None, "left", [1.0], object()])
 def test_a_command_that_is_no_number_faults_the_drive(plant: PybulletPlant, bad: object) -> None:
     """Compiled or not, a value that is no number reaches the plant's own check."""
