@@ -47,11 +47,11 @@ from bench.controller.geometry import (
 )
 from bench.controller.states import (
     Command,
-    Event,
     FaultCode,
     Mode,
     Outcome,
     Reject,
+    SessionEvent,
     SessionStateMachine,
     State,
 )
@@ -618,13 +618,13 @@ class ReferenceController:
         sm = self.sm
         if self.estop and sm.state is not State.ESTOP_LATCHED:
             log.warning("controller: e-stop at %.3f s", now)
-            sm.event(Event.ESTOP_PRESSED)
+            sm.event(SessionEvent.ESTOP_PRESSED)
         elif not self.estop and sm.estop_pressed:
-            sm.event(Event.ESTOP_RELEASED)
+            sm.event(SessionEvent.ESTOP_RELEASED)
         up = now - self.start_t
         if sm.state is State.BOOT:
             if all(n in self.heartbeat_t for n in NODES) and self.setup_meas is not None:
-                sm.event(Event.BOOT_DONE)
+                sm.event(SessionEvent.BOOT_DONE)
             elif up > self.cfg.boot_timeout_s and not self._boot_warned:
                 missing = [n for n in NODES if n not in self.heartbeat_t]
                 log.warning("controller: still booting, silent nodes: %s", ", ".join(missing))
@@ -719,7 +719,7 @@ class ReferenceController:
                 self._setup_wait_t = None
         arrived = self.motion is not None and now >= self.motion_end
         if st is State.SETUP and arrived and self._setup_reached():
-            sm.event(Event.SETUP_DONE)
+            sm.event(SessionEvent.SETUP_DONE)
         if st in (State.RUNNING, State.STOPPING) and sm.mode is Mode.ACTIVE:
             self._active(now)
         crawling = self.plan is not None and now >= self.plan_t0 and sm.mode is not Mode.ACTIVE
@@ -731,15 +731,15 @@ class ReferenceController:
         if st is State.RUNNING:
             if self.bend is not None and now - self.bend_t0 >= self.bend.duration_s:
                 self.cycle_count = self.bend.repetitions
-                sm.event(Event.MOTION_DONE)
+                sm.event(SessionEvent.MOTION_DONE)
             elif crawling and self.plan is not None and self.plan.stop_time_s <= now - self.plan_t0:
-                sm.event(Event.MOTION_DONE)
+                sm.event(SessionEvent.MOTION_DONE)
         if sm.state is State.STOPPING and self._still(now):
             if crawling and self.plan is not None:  # the cycles the stop ramp completed
                 tau = float(self.plan.wave_time(self.plan.duration_s)[0])
                 self.cycle_count = int(tau // self.plan.period_s + 1e-9)
                 self.phase = (tau / self.plan.period_s) % 1.0
-            sm.event(Event.STILL)
+            sm.event(SessionEvent.STILL)
             if sm.state is State.READY:
                 self.motion = None
                 self.plan = None
@@ -899,7 +899,7 @@ class ReferenceController:
         self.cycle_count = int(self.active_s // plan.period_s)
         self.phase = (self.active_s % plan.period_s) / plan.period_s
         if self.active_s >= end:
-            self.sm.event(Event.MOTION_DONE)
+            self.sm.event(SessionEvent.MOTION_DONE)
 
     # ---------------------------------------------------------------------------- send
     def _drive_command(self, d: DriveIn) -> int:

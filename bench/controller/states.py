@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from bench.protocol import Command, FaultCode, Mode, Reject, State
 
 
-class Event(enum.Enum):
+class SessionEvent(enum.Enum):
     """What the machine tells the controller (from its own monitoring of the bus)."""
 
     BOOT_DONE = "boot_done"
@@ -108,23 +108,23 @@ class SessionStateMachine:
         return None
 
     # -- machine events -------------------------------------------------------------------
-    def event(self, ev: Event) -> None:
-        if ev is Event.ESTOP_PRESSED:
+    def event(self, ev: SessionEvent) -> None:
+        if ev is SessionEvent.ESTOP_PRESSED:
             self.estop_pressed = True
             self.state, self.fault = State.ESTOP_LATCHED, FaultCode.ESTOP
             return
-        if ev is Event.ESTOP_RELEASED:
+        if ev is SessionEvent.ESTOP_RELEASED:
             self.estop_pressed = False  # stays latched until RESET
             return
         if self.state is State.ESTOP_LATCHED:
             return
-        if ev is Event.BOOT_DONE and self.state is State.BOOT:
+        if ev is SessionEvent.BOOT_DONE and self.state is State.BOOT:
             self.state = State.IDLE
-        elif ev is Event.SETUP_DONE and self.state is State.SETUP:
+        elif ev is SessionEvent.SETUP_DONE and self.state is State.SETUP:
             self.state = State.READY
-        elif ev is Event.MOTION_DONE and self.state is State.RUNNING:
+        elif ev is SessionEvent.MOTION_DONE and self.state is State.RUNNING:
             self._begin_stop(State.READY, FaultCode.NONE)
-        elif ev is Event.STILL and self.state is State.STOPPING:
+        elif ev is SessionEvent.STILL and self.state is State.STOPPING:
             self.state = self._stop_target
             self.fault = self._pending_fault
             if self.state is State.READY:
@@ -159,7 +159,7 @@ class SessionStateMachine:
 
 __all__ = [
     "Command",
-    "Event",
+    "SessionEvent",
     "FaultCode",
     "Mode",
     "Outcome",

@@ -13,7 +13,7 @@ from bench.canbus.clock import BenchClock
 from bench.nodes.base import Node, NodeConfig
 from bench.nodes.drive import DriveNode
 from bench.nodes.force import ForceSensorNode
-from bench.nodes.host import NodeHost, Rig, default_nodes
+from bench.nodes.host import NodeHost, default_nodes
 from bench.nodes.safety import SafetyNode
 from bench.nodes.setup import SetupNode
 from bench.nodes.stepper import StepperNode
@@ -30,7 +30,6 @@ __all__ = [
     "NodeConfig",
     "NodeHost",
     "NodeState",
-    "Rig",
     "SafetyNode",
     "SetupNode",
     "StepperNode",

@@ -307,6 +307,3 @@ class NodeHost:
         self, et: type[BaseException] | None, ev: BaseException | None, tb: TracebackType | None
     ) -> None:
         self.close()
-
-
-Rig = NodeHost

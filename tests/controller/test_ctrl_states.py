@@ -6,10 +6,10 @@ import pytest
 
 from bench.controller.states import (
     Command,
-    Event,
     FaultCode,
     Mode,
     Reject,
+    SessionEvent,
     SessionStateMachine,
     State,
 )
@@ -20,19 +20,28 @@ def _in(state: State) -> SessionStateMachine:
     sm = SessionStateMachine()
     path: dict[State, list[object]] = {
         State.BOOT: [],
-        State.IDLE: [Event.BOOT_DONE],
-        State.SETUP: [Event.BOOT_DONE, Command.SETUP],
-        State.READY: [Event.BOOT_DONE, Command.SETUP, Event.SETUP_DONE],
-        State.RUNNING: [Event.BOOT_DONE, Command.SETUP, Event.SETUP_DONE, Command.START],
-        State.STOPPING: [
-            Event.BOOT_DONE,
+        State.IDLE: [SessionEvent.BOOT_DONE],
+        State.SETUP: [SessionEvent.BOOT_DONE, Command.SETUP],
+        State.READY: [SessionEvent.BOOT_DONE, Command.SETUP, SessionEvent.SETUP_DONE],
+        State.RUNNING: [
+            SessionEvent.BOOT_DONE,
             Command.SETUP,
-            Event.SETUP_DONE,
+            SessionEvent.SETUP_DONE,
+            Command.START,
+        ],
+        State.STOPPING: [
+            SessionEvent.BOOT_DONE,
+            Command.SETUP,
+            SessionEvent.SETUP_DONE,
             Command.START,
             Command.STOP,
         ],
-        State.FAULT: [Event.BOOT_DONE, FaultCode.DRIVE_FAULT],
-        State.ESTOP_LATCHED: [Event.BOOT_DONE, Event.ESTOP_PRESSED, Event.ESTOP_RELEASED],
+        State.FAULT: [SessionEvent.BOOT_DONE, FaultCode.DRIVE_FAULT],
+        State.ESTOP_LATCHED: [
+            SessionEvent.BOOT_DONE,
+            SessionEvent.ESTOP_PRESSED,
+            SessionEvent.ESTOP_RELEASED,
+        ],
     }
     for step in path[state]:
         if isinstance(step, Command):
@@ -40,7 +49,7 @@ def _in(state: State) -> SessionStateMachine:
         elif isinstance(step, FaultCode):
             sm.fail(step, controlled=False)
         else:
-            assert isinstance(step, Event)
+            assert isinstance(step, SessionEvent)
             sm.event(step)
     assert sm.state is state
     return sm
@@ -105,18 +114,18 @@ def test_unknown_command() -> None:
 
 def test_boot_and_setup_events() -> None:
     sm = SessionStateMachine()
-    sm.event(Event.SETUP_DONE)  # not in SETUP: ignored
+    sm.event(SessionEvent.SETUP_DONE)  # not in SETUP: ignored
     assert sm.state is State.BOOT
-    sm.event(Event.BOOT_DONE)
+    sm.event(SessionEvent.BOOT_DONE)
     assert sm.state is State.IDLE
 
 
 def test_session_end_and_stop_ramp_return_to_ready() -> None:
     sm = _in(State.RUNNING)
     assert sm.mode is Mode.PASSIVE_SYNC and sm.moving
-    sm.event(Event.MOTION_DONE)
+    sm.event(SessionEvent.MOTION_DONE)
     assert sm.state is State.STOPPING and sm.moving
-    sm.event(Event.STILL)
+    sm.event(SessionEvent.STILL)
     assert (sm.state, sm.fault, sm.mode) == (State.READY, FaultCode.NONE, Mode.NONE)
     assert not sm.moving
 
@@ -129,7 +138,7 @@ def test_controlled_safety_stop_ends_in_fault_with_its_code(code: FaultCode) -> 
     out = sm.command(Command.STOP)  # a STOP during a safety stop cannot soften it
     assert not out.accepted
     sm.fail(FaultCode.DRIVE_HEARTBEAT)  # the first fault wins
-    sm.event(Event.STILL)
+    sm.event(SessionEvent.STILL)
     assert (sm.state, sm.fault) == (State.FAULT, code)
 
 
@@ -149,18 +158,18 @@ def test_fault_outside_motion_is_immediate() -> None:
 @pytest.mark.parametrize("state", list(State))
 def test_estop_latches_from_every_state(state: State) -> None:
     sm = _in(state)
-    sm.event(Event.ESTOP_PRESSED)
+    sm.event(SessionEvent.ESTOP_PRESSED)
     assert (sm.state, sm.fault) == (State.ESTOP_LATCHED, FaultCode.ESTOP)
     assert not sm.moving
 
 
 def test_estop_latch_needs_release_then_reset() -> None:
     sm = _in(State.RUNNING)
-    sm.event(Event.ESTOP_PRESSED)
+    sm.event(SessionEvent.ESTOP_PRESSED)
     out = sm.command(Command.RESET)
     assert (out.accepted, out.reason) == (False, Reject.ESTOP_PRESSED)
     assert "release" in out.detail
-    sm.event(Event.ESTOP_RELEASED)
+    sm.event(SessionEvent.ESTOP_RELEASED)
     assert sm.state is State.ESTOP_LATCHED, "releasing alone does not unlatch"
     sm.fail(FaultCode.DRIVE_FAULT)  # faults cannot overwrite the latch
     assert sm.state is State.ESTOP_LATCHED
