@@ -43,9 +43,12 @@ WINDOW_MAX_ROWS = 300
 WARMUP_S = 0.5
 REQUIREMENTS_FILE = "requirements.yaml"
 
-HMI_COMMAND = "Hmi_SessionCommand"
-SETUP_STATUS = "Setup_Status"
-CONTROLLER_STATE = "Controller_State"
+#: the roles the page reads (the binding names their DBC messages and signals)
+SETUP_ROLES = (
+    "setup.status.bed_lift",
+    "setup.status.support_height",
+    "setup.status.support_fore_aft",
+)
 
 _MIME = {".png": "image/png", ".gif": "image/gif", ".jpg": "image/jpeg", ".mp4": "video/mp4"}
 
@@ -59,20 +62,32 @@ def esc(value: Any) -> str:
 
 
 @functools.lru_cache(maxsize=1)
+def binding() -> Any:
+    """The shipped binding (:func:`bench.canbus.binding.load_binding`): its roles name the DBC
+    messages and signals the page reads, its codec decodes them."""
+    from bench.canbus.binding import load_binding
+
+    return load_binding()
+
+
 def codec() -> Any:
-    """The shipped DBC as the bench uses it (:func:`bench.canbus.codec.default_codec`)."""
-    from bench.canbus.codec import default_codec
-
-    return default_codec()
+    """The binding's DBC as the bench uses it."""
+    return binding().codec
 
 
-def choice_name(message: str, signal: str, value: float | int) -> str:
-    """The DBC's name of an enum value (``Controller_State.State`` 4 -> ``Running``)."""
+def where(role: str) -> tuple[str, str]:
+    """The (message, signal) a role is bound to (``controller.state.state``)."""
+    msg, sig = binding().where(role)
+    return str(msg), str(sig)
+
+
+def choice_name(role: str, value: float | int) -> str:
+    """The DBC's name of an enum value of a role (``controller.state.state`` 4 -> ``Running``)."""
     try:
-        sig = codec().spec(message).dbc.get_signal_by_name(signal)
-        choices = sig.choices or {}
+        msg, sig = where(role)
+        choices = codec().spec(msg).dbc.get_signal_by_name(sig).choices or {}
         name = choices.get(int(value))
-    except Exception:  # no such message or signal in this DBC: show the number
+    except Exception:  # no such role, message or signal in this binding: show the number
         name = None
     return str(name) if name is not None else str(value)
 
@@ -82,7 +97,7 @@ def choice_name(message: str, signal: str, value: float | int) -> str:
 
 @dataclass(frozen=True)
 class HmiCommand:
-    """An edge of ``Hmi_SessionCommand.Command``: a new command the HMI sent."""
+    """An edge of the ``hmi.session.command`` role: a new command the HMI sent."""
 
     t_s: float
     command: str
@@ -197,10 +212,10 @@ def scan_log(path: str | Path, window_at_s: float | None = None) -> LogScan:
     scan = LogScan(p)
     c = codec()
     try:
-        hmi_id = c.spec(HMI_COMMAND).frame_id
-        setup_id = c.spec(SETUP_STATUS).frame_id
+        hmi_id = c.spec(where("hmi.session.command")[0]).frame_id
+        setup_id = c.spec(where(SETUP_ROLES[0])[0]).frame_id
     except Exception as exc:
-        scan.error = f"the DBC lacks {HMI_COMMAND} or {SETUP_STATUS}: {exc}"
+        scan.error = f"the binding or its DBC lacks the HMI session command or setup status: {exc}"
         return scan
     lo = hi = math.nan
     if window_at_s is not None:
@@ -268,27 +283,31 @@ def _candump_frames(
 
 
 def _hmi_edge(scan: LogScan, msg: Any, last: int | None) -> int | None:
+    msg_name, cmd_sig = where("hmi.session.command")
     try:
-        v = codec().spec(HMI_COMMAND).dbc.decode(bytes(msg.data), decode_choices=False)
+        v = codec().spec(msg_name).dbc.decode(bytes(msg.data), decode_choices=False)
     except Exception:  # a corrupted command frame: not an edge
         return last
-    cmd = int(v.get("Command", 0))
+    cmd = int(v.get(cmd_sig, 0))
     if cmd != last and cmd != 0:
-        name = choice_name(HMI_COMMAND, "Command", cmd)
+        name = choice_name("hmi.session.command", cmd)
         detail = ""
         if name == "Start":
-            mode = choice_name(HMI_COMMAND, "Mode", int(v.get("Mode", 0)))
-            detail = f"mode {mode}, speed {v.get('SpeedPercent', 0):g} %"
-            if "Repetitions" in v:
-                detail += f", {int(v['Repetitions'])} repetitions"
+            mode = choice_name("hmi.session.mode", int(v.get(where("hmi.session.mode")[1], 0)))
+            speed = v.get(where("hmi.session.speed_percent")[1], 0)
+            detail = f"mode {mode}, speed {speed:g} %"
+            reps = where("hmi.session.repetitions")[1]
+            if reps in v:
+                detail += f", {int(v[reps])} repetitions"
         scan.commands.append(HmiCommand(float(msg.timestamp), name, detail))
     return cmd
 
 
 def _setup_sample(scan: LogScan, msg: Any) -> None:
     try:
-        v = codec().spec(SETUP_STATUS).dbc.decode(bytes(msg.data), decode_choices=False)
-        sample = (float(v["BedLift"]), float(v["SupportHeight"]), float(v["SupportForeAft"]))
+        (m, lift), (_, height), (_, fore_aft) = (where(r) for r in SETUP_ROLES)
+        v = codec().spec(m).dbc.decode(bytes(msg.data), decode_choices=False)
+        sample = (float(v[lift]), float(v[height]), float(v[fore_aft]))
     except Exception:  # corrupted: the previous sample holds
         return
     scan.setup_t_s.append(float(msg.timestamp))
@@ -517,9 +536,9 @@ def timeline_entries(
             if key == key_prev:
                 continue
             key_prev = key
-            name = choice_name(CONTROLLER_STATE, "State", key[0])
-            mode = choice_name(CONTROLLER_STATE, "Mode", key[1])
-            fault = choice_name(CONTROLLER_STATE, "FaultCode", key[2])
+            name = choice_name("controller.state.state", key[0])
+            mode = choice_name("controller.state.mode", key[1])
+            fault = choice_name("controller.state.fault", key[2])
             detail = f"mode {mode}" + (f", fault {fault}" if key[2] else "")
             t = float(tl.t_s[k])
             if segments:
@@ -528,8 +547,8 @@ def timeline_entries(
         for e in record.events:
             points.append(_Entry(float(e.t_s), "event", str(e.kind), str(e.detail)))
         for r in record.refusals:
-            cmd = choice_name("Controller_CommandReply", "Command", r.command)
-            why = choice_name("Controller_CommandReply", "Reason", r.reason)
+            cmd = choice_name("controller.reply.command", r.command)
+            why = choice_name("controller.reply.reason", r.reason)
             points.append(_Entry(float(r.t_s), "hmi", f"{cmd} refused", why))
     if scan is not None:
         for cmd_edge in scan.commands:
@@ -877,7 +896,7 @@ def scenario_log(directory: Path, base: str, result: ScenarioResult, record: Any
 
 
 def setup_track(scan: LogScan | None) -> SetupTrack | None:
-    """The setup-axis positions the log's ``Setup_Status`` frames report (None: none)."""
+    """The setup-axis positions the log's setup status frames report (None: none)."""
     if scan is None or not scan.setup_t_s:
         return None
     return SetupTrack(np.asarray(scan.setup_t_s), np.asarray(scan.setup_m, dtype=np.float64))
@@ -885,9 +904,9 @@ def setup_track(scan: LogScan | None) -> SetupTrack | None:
 
 def state_label(state: int, mode: int, fault: int) -> str:
     """``Running (PassiveSync)``, ``Fault (fault ForceCap)``: the DBC's names."""
-    name = choice_name(CONTROLLER_STATE, "State", state)
+    name = choice_name("controller.state.state", state)
     if fault:
-        return f"{name} (fault {choice_name(CONTROLLER_STATE, 'FaultCode', fault)})"
+        return f"{name} (fault {choice_name('controller.state.fault', fault)})"
     if mode:
-        return f"{name} ({choice_name(CONTROLLER_STATE, 'Mode', mode)})"
+        return f"{name} ({choice_name('controller.state.mode', mode)})"
     return name
