@@ -21,7 +21,7 @@ equivalent:
     reason: >-
       abs() of a difference with its operands swapped: IEEE 754 subtraction
       gives b - a == -(a - b) exactly, so abs() returns the same value
-  - id: reference.py:ReferenceController._rate_problem:swap:348131
+  - id: limits.py:SetpointLimits.rate_problem:swap:348131
     reason: >-
       abs() of a difference with its operands swapped: IEEE 754 subtraction
       gives b - a == -(a - b) exactly, so abs() returns the same value

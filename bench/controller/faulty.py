@@ -16,7 +16,9 @@ import numpy as np
 
 from bench.canbus import FaultSpec
 from bench.canbus.port import CanPort
-from bench.controller.reference import AXIS_NODE, NODES, ControllerConfig, ReferenceController
+from bench.controller.config import ControllerConfig
+from bench.controller.inputs import AXIS_NODE, NODES
+from bench.controller.reference import ReferenceController
 from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device.model import Device
 from bench.kinematics.session import CrawlPlan

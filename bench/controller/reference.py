@@ -31,20 +31,28 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from bench.canbus.clock import to_ns
 from bench.canbus.port import CanPort, RxFrame
+from bench.controller.config import MODES, ControllerConfig
 from bench.controller.geometry import (
     SetupPose,
     axes_to_pose,
-    axes_to_pose_one,
     pose_to_axes,
     pose_to_axes_one,
     velocity_to_axes_one,
 )
+from bench.controller.inputs import (
+    HMI_ROM,
+    NODES,
+    SETPOINT_MSG,
+    STATUS_AXIS,
+    DriveIn,
+    HmiIn,
+)
+from bench.controller.limits import SetpointLimits
 from bench.controller.states import (
     Command,
     FaultCode,
@@ -67,13 +75,9 @@ from bench.kinematics.session import (
     quintic_step_at,
 )
 from bench.kinematics.single import (
-    IKOne,
-    Vec3,
     crawl_one,
     fk_one,
     handle_velocity_one,
-    ik_one,
-    joint_velocity_one,
 )
 from bench.protocol import (
     DriveCommand,
@@ -86,80 +90,12 @@ from bench.protocol import (
 
 log = logging.getLogger(__name__)
 
-AXIS_NODE = {
-    f"{side}.{axis}": f"{side.capitalize()}Handle{suffix}"
-    for side in SIDES
-    for axis, suffix in (("handle_x", "X"), ("handle_z", "Z"), ("handle_phi", "Phi"))
-}
-NODES = (*AXIS_NODE.values(), "TailStepper", "SetupActuators", "LeftForceSensor",
-         "RightForceSensor", "SafetyNode")  # fmt: skip
-HMI_ROM = {"shoulder": "Hmi_RomShoulder", "elbow": "Hmi_RomElbow", "wrist": "Hmi_RomWrist"}
-_STATUS_AXIS = {f"{node}_Status": axis for axis, node in AXIS_NODE.items()}
-_SETPOINT_MSG = {axis: f"{node}_Setpoint" for axis, node in AXIS_NODE.items()}
 _ENABLE_OPERATION = int(DriveCommand.ENABLE_OPERATION)
 _DRIVE_FAULT = int(DriveState.FAULT)
 _FAULTED_STATES = (State.FAULT, State.ESTOP_LATCHED, State.BOOT)  # every drive commanded off
 #: a node left in its fault is reset before the machine is set up again, never during a session
 _RESETTING_STATES = (State.IDLE, State.SETUP)
 _ENABLED_STATES = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
-MODES = {
-    Mode.PASSIVE_SYNC,
-    Mode.PASSIVE_ALTERNATING,
-    Mode.LATERAL_BEND,
-    Mode.ACTIVE,
-}
-
-
-@dataclass
-class ControllerConfig:
-    period_s: float = 0.005
-    hmi_timeout_s: float = 0.3
-    node_timeout_s: float = 0.3
-    status_timeout_s: float = 0.05
-    boot_timeout_s: float = 5.0
-    force_cap_N: float = 150.0
-    e2e_max_in_row: int = 3
-    ramp_s: float = 2.0  # start ramp and the stop ramp after STOP or the last repetition
-    safety_ramp_s: float = 0.5  # stop ramp after a force cap or a heartbeat loss
-    setup_tolerance_m: float = 1e-3
-    still_speed: float = 2e-3  # m/s (or rad/s) below which an axis counts as still
-    approach_speed: float = 0.1  # m/s, peak speed of an approach move (linear axes)
-    approach_accel: float = 0.2  # m/s^2
-    approach_speed_rot: float = 0.5  # rad/s (grip rotation)
-    approach_accel_rot: float = 1.0  # rad/s^2
-    fault_reset_timeout_s: float = 0.5  # SETUP after RESET: how long a drive may stay in FAULT
-    joint_speed_limit_rad_s: float = 1.5  # patient joints, on every crawl setpoint
-    max_accel_m_s2: float = 5.0  # handle axes, setpoint to setpoint
-    max_accel_rad_s2: float = 30.0
-    resistance_damping_Ns_per_level: float = 8.0  # active mode: path damping per level
-    active_mass_kg: float = 4.0  # active mode: virtual mass along the path
-    active_dead_band_N: float = 5.0
-    # REQ-SAFE-013: in a passive crawl the handle force may depart from its value at the
-    # crawl's start by this much for no longer than plausible_force_s (see _force_plausibility)
-    plausible_force_N: float = 25.0
-    plausible_force_s: float = 0.2
-
-
-@dataclass
-class DriveIn:
-    state: int = int(DriveState.NOT_READY_TO_SWITCH_ON)
-    position: float = math.nan
-    velocity: float = 0.0
-    fault: int = 0
-    status_t: float | None = None
-
-
-@dataclass
-class HmiIn:
-    mode: int = 0
-    speed_percent: float = 100.0
-    repetitions: int = 1
-    bend_rad: float = 0.0
-    hold_s: float = 0.0
-    resistance: float = 0.0
-    rom: dict[str, tuple[float, float]] = field(default_factory=dict)
-    patient: tuple[float, float, float, float] | None = None
-    setup: SetupPose | None = None
 
 
 Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
@@ -222,18 +158,7 @@ class ReferenceController:
         self._cycle_ns = to_ns(self.cfg.period_s)
         self._lost_logged: set[str] = set()
         self._over_cap = False  # the last cycle saw a handle force above the cap, moving
-        drives = self.device.machine.drives
-        self._speed_limits = np.array([
-            getattr(drives, axis.split(".")[1]).max_speed_rpm / 60.0
-            * getattr(drives, axis.split(".")[1]).transmission_per_rev
-            for axis in SERVO_AXES
-        ])  # fmt: skip
-        self._accel_limits = np.array([
-            self.cfg.max_accel_rad_s2 if axis.endswith("phi") else self.cfg.max_accel_m_s2
-            for axis in SERVO_AXES
-        ])  # fmt: skip
-        self._speed_limit_list: list[float] = self._speed_limits.tolist()
-        self._accel_limit_list: list[float] = self._accel_limits.tolist()
+        self.limits = SetpointLimits(self.device, self.cfg)
         #: the messages sent at their own cycle, after the setpoints: (name, values, cycle ns)
         self._cyclic: list[tuple[str, Callable[[], dict[str, float]], int]] = [
             (name, values, to_ns(self.codec.spec(name).cycle_s or 0.1))
@@ -287,7 +212,7 @@ class ReferenceController:
             return
         self.e2e_in_row[name] = 0
         v = f.decoded.values
-        axis = _STATUS_AXIS.get(name)  # the drives' status: most frames of a cycle
+        axis = STATUS_AXIS.get(name)  # the drives' status: most frames of a cycle
         if axis is not None:
             d = self.drives[axis]
             d.state, d.position, d.velocity = int(v["State"]), v["Position"], v["Velocity"]
@@ -780,66 +705,20 @@ class ReferenceController:
 
     def _safe(self, pos: np.ndarray, vel: np.ndarray, now: float) -> bool:
         """Check this cycle's setpoints; on a violation fault and keep the last setpoints."""
-        problem = ""
         p, v = pos.tolist(), vel.tolist()
         if not all(map(math.isfinite, p)):
             problem = "non-finite setpoint"
         else:
-            h = self.device.machine.handle
             plan = self.plan
             on_plan = self.sm.state is State.RUNNING and now >= self.plan_t0 and plan
-            limit = self.cfg.joint_speed_limit_rad_s
-            ik_memo: tuple[Vec3, IKOne] | None = None
-            for i, side in enumerate(SIDES):
-                x, z, phi = p[3 * i : 3 * i + 3]
-                if not (h.travel_x_m.contains(x, 1e-6) and h.travel_z_m.contains(z, 1e-6)
-                        and h.phi_rad.contains(phi, 1e-6)):  # fmt: skip
-                    problem = f"{side} handle setpoint outside the machine travel"
-                    break
-                if on_plan and plan is not None:
-                    pose = axes_to_pose_one(self.device, self.setup_pose, (x, z, phi))
-                    if ik_memo is None or ik_memo[0] != pose:  # sync mode: both sides ask one
-                        ik_memo = (pose, ik_one(plan.arm, pose))
-                    res = ik_memo[1]
-                    if not res.ok:
-                        problem = f"{side} arm setpoint {res.reason}"
-                        break
-                    vx, vz, vphi = v[3 * i : 3 * i + 3]
-                    qd = joint_velocity_one(plan.arm, res.q, (vx, -vz, vphi))
-                    fastest = max(abs(qd[0]), abs(qd[1]), abs(qd[2]))
-                    if fastest > limit:
-                        problem = (
-                            f"{side} arm setpoint joint speed {fastest:.2f} rad/s "
-                            f"above {limit:g} rad/s"
-                        )
-                        break
-            if not problem:
-                problem = self._rate_problem(v)
+            arm = plan.arm if on_plan and plan is not None else None
+            problem = self.limits.problem(p, v, self.setpoint_vel.tolist(), arm, self.setup_pose)
         if problem:
             log.error("controller: %s at %.3f s", problem, now)
             self.errors.append(problem)
             self.sm.fail(FaultCode.RANGE, controlled=False)
             return False
         return True
-
-    def _rate_problem(self, vel: list[float]) -> str:
-        """A setpoint faster than its drive can go, or changing speed faster than allowed."""
-        period = self.cfg.period_s
-        for i, (v, v0, vmax, amax) in enumerate(
-            zip(
-                vel,
-                self.setpoint_vel.tolist(),
-                self._speed_limit_list,
-                self._accel_limit_list,
-                strict=True,
-            )  # fmt: skip
-        ):
-            if abs(v) > vmax:
-                return f"{SERVO_AXES[i]} setpoint speed {abs(v):.3g} above {vmax:.3g}"
-            acc = abs(v - v0) / period
-            if acc > amax:
-                return f"{SERVO_AXES[i]} setpoint acceleration {acc:.3g} above {amax:g}"
-        return ""
 
     def _crawl_at(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """Handle axis positions of both sides at crawl time ``tau`` and their d/dtau."""
@@ -969,7 +848,7 @@ class ReferenceController:
                 self.setpoints[i] = math.nan  # re-enable bumpless, from the measured position
                 self.setpoint_vel[i] = 0.0  # and from rest: a disabled drive does not follow
             values = {"Command": cmd, "Position": p, "VelocityFF": vff, "TorqueLimit": 100}
-            name = _SETPOINT_MSG[axis]
+            name = SETPOINT_MSG[axis]
             self._safe_send(name, clip(name, values))
 
     def _state_values(self) -> dict[str, float]:
