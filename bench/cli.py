@@ -89,10 +89,10 @@ def _positive_s(text: str) -> float:
 
 
 def _check_bus_spec(spec: str | None) -> None:
-    from bench.scenario.loader import bus_spec_problem
+    from bench.canbus.bus import spec_problem
 
     if spec is not None:
-        problem = bus_spec_problem(spec)
+        problem = spec_problem(spec)
         if problem:
             raise InputError(f"--bus: {problem}")
         iface, _, channel = spec.strip().partition(":")

@@ -16,8 +16,10 @@ so a missing vendor library only matters to the spec that needs it.
 
 from __future__ import annotations
 
+import difflib
 import logging
 import os
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -40,13 +42,48 @@ class BusSpec:
     text: str
 
 
+def spec_problem(spec: str) -> str | None:
+    """What is wrong with a bus spec string, or None: the one grammar of the forms above
+    (the scenario loader and the CLI check specs with it before anything opens a bus)."""
+    text = spec.strip()
+    iface, sep, rest = text.partition(":")
+    if not re.fullmatch(r"[a-z][a-z0-9_]*", iface):
+        return f"bus spec '{spec}': '{iface}' is not an interface (try virtual, socketcan:vcan0)"
+    if iface == "virtual":
+        if sep and not re.fullmatch(r"[^\s:@]+", rest):
+            return f"bus spec '{spec}': expected virtual or virtual:NAME"
+        return None
+    if iface == "remote":
+        if not re.fullmatch(r"wss?://[^\s/:]+:\d+(/\S*)?", rest):
+            return f"bus spec '{spec}': expected remote:ws://HOST:PORT"
+        return None
+    if iface != "socketcan" and iface not in can.VALID_INTERFACES:
+        known = sorted({*can.VALID_INTERFACES, "virtual", "socketcan", "remote"})
+        hint = difflib.get_close_matches(iface, known, n=1)
+        sugg = f"; did you mean '{hint[0]}'?" if hint else ""
+        return (
+            f"bus spec '{spec}': unknown interface '{iface}'{sugg} "
+            "(try virtual, socketcan:vcan0, remote:ws://HOST:PORT)"
+        )
+    if not sep or not rest:
+        return f"bus spec '{spec}': '{iface}' needs a channel, e.g. {iface}:CHANNEL[@BITRATE]"
+    channel, at, rate = rest.rpartition("@") if "@" in rest else (rest, "", "")
+    if not channel or re.search(r"\s", channel):
+        return f"bus spec '{spec}': bad channel '{channel}'"
+    if at and not (rate.isdigit() and int(rate) > 0):
+        return f"bus spec '{spec}': bitrate '{rate}' is not a positive integer"
+    return None
+
+
 def parse_spec(spec: str) -> BusSpec:
     """``"pcan:PCAN_USBBUS1@500000"`` -> BusSpec("pcan", "PCAN_USBBUS1", 500000)."""
     text = spec.strip()
     if not text:
         raise BusError("empty bus spec (try 'virtual', 'socketcan:vcan0', 'remote:ws://...')")
+    problem = spec_problem(text)
+    if problem:
+        raise BusError(problem)
     iface, sep, rest = text.partition(":")
-    iface = iface.strip().lower()
     channel: str | None = rest if sep else None
     bitrate: int | None = None
     if channel and iface != "remote" and "@" in channel:

@@ -25,6 +25,7 @@ from types import MappingProxyType
 from typing import Any
 
 from bench import limits
+from bench.canbus.bus import spec_problem as bus_spec_problem
 from bench.device import assets_dir, load_device, patient_files
 from bench.device.model import Device
 from bench.errors import DeviceError, ScenarioError
@@ -508,41 +509,6 @@ class _Steps:
 
     def __init__(self, built: tuple[Step, ...]) -> None:
         self.steps = built
-
-
-def bus_spec_problem(spec: str) -> str | None:
-    """What is wrong with a bus spec string, or None; the forms of ``bench.canbus.bus``."""
-    text = spec.strip()
-    iface, sep, rest = text.partition(":")
-    if not re.fullmatch(r"[a-z][a-z0-9_]*", iface):
-        return f"bus spec '{spec}': '{iface}' is not an interface (try virtual, socketcan:vcan0)"
-    if iface == "virtual":
-        if sep and not re.fullmatch(r"[^\s:@]+", rest):
-            return f"bus spec '{spec}': expected virtual or virtual:NAME"
-        return None
-    if iface == "remote":
-        if not re.fullmatch(r"wss?://[^\s/:]+:\d+(/\S*)?", rest):
-            return f"bus spec '{spec}': expected remote:ws://HOST:PORT"
-        return None
-    if iface != "socketcan":
-        import can
-
-        if iface not in can.VALID_INTERFACES:
-            known = sorted({*can.VALID_INTERFACES, "virtual", "socketcan", "remote"})
-            hint = difflib.get_close_matches(iface, known, n=1)
-            sugg = f"; did you mean '{hint[0]}'?" if hint else ""
-            return (
-                f"bus spec '{spec}': unknown interface '{iface}'{sugg} "
-                "(try virtual, socketcan:vcan0, remote:ws://HOST:PORT)"
-            )
-    if not sep or not rest:
-        return f"bus spec '{spec}': '{iface}' needs a channel, e.g. {iface}:CHANNEL[@BITRATE]"
-    channel, at, rate = rest.rpartition("@") if "@" in rest else (rest, "", "")
-    if not channel or re.search(r"\s", channel):
-        return f"bus spec '{spec}': bad channel '{channel}'"
-    if at and not (rate.isdigit() and int(rate) > 0):
-        return f"bus spec '{spec}': bitrate '{rate}' is not a positive integer"
-    return None
 
 
 @cache

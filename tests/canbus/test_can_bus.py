@@ -138,3 +138,14 @@ def test_socketcan_vcan0_round_trip() -> None:
 
             time.sleep(0.01)
         assert frames and frames[0].ok and frames[0].name == "LeftHandleX_Setpoint"
+
+
+@pytest.mark.parametrize("spec", ["socketcan", "virtual:a b", "remote:localhost", "pcan:X@fast"])
+def test_the_bus_and_the_scenario_loader_read_one_spec_grammar(spec: str) -> None:
+    from bench.scenario.loader import bus_spec_problem
+
+    problem = bus_spec_problem(spec)
+    assert problem is not None
+    with pytest.raises(BusError) as e:
+        parse_spec(spec)
+    assert str(e.value) == problem
