@@ -112,8 +112,9 @@ requirements:
   - id: REQ-SAFE-008
     title: Handle force cap
     statement: >-
-      When a handle force sensor reports more than 150 N while the machine moves, the controller
-      starts a controlled stop within the limit of that force frame and ends in fault force_cap.
+      When a handle force sensor reports a force of more than 150 N (the magnitude of its Fx and
+      Fz) while the machine moves, the controller starts a controlled stop within the limit of
+      that force frame and ends in fault force_cap.
     quantity: time from the first force frame above the cap to the first Controller_State in stopping or fault
     kind: max
     limit: 35

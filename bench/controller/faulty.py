@@ -21,7 +21,7 @@ from bench.controller.inputs import AXIS_NODE, NODES
 from bench.controller.reference import ReferenceController
 from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device.model import Device
-from bench.kinematics.session import CrawlPlan
+from bench.kinematics.session import CrawlPlan, quintic_integral_at, quintic_step_at
 from bench.protocol import DriveCommand, DriveState, StepperCommand
 
 
@@ -200,6 +200,14 @@ class LeftForceOnly(ReferenceController):
             super()._monitor(now)
 
 
+class ForceCapPerAxis(ReferenceController):
+    """Compares Fx and Fz each with the cap instead of the force's magnitude (a diagonal pull
+    of 170 N, 120 N on each axis, passes)."""
+
+    def _force_N(self, f: tuple[float, float]) -> float:
+        return max(abs(f[0]), abs(f[1]))
+
+
 class DrivesOnlyWatchdog(ReferenceController):
     """Watches the heartbeats of the servo drives only, not of the other nodes."""
 
@@ -245,6 +253,26 @@ class EstopUnlatches(ReferenceController):
 
 # ------------------------------------------------------------------------------------------
 # bend, active mode, setup
+
+
+class ApproachStopStalls(ReferenceController):
+    """A stop during the approach move ramps down from the last setpoint starting now, so the
+    first setpoint of the ramp repeats the last one: a speed jump in one period (the reference
+    had this bug until the approach_stop scenario showed it)."""
+
+    def _decelerate(self, now: float, ramp_s: float | None = None) -> None:
+        p0, v0 = self._current(), self.setpoint_vel.copy()
+        dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
+        if ramp_s is not None:
+            dur = min(dur, ramp_s)
+
+        def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
+            u = min(max((t - now) / dur, 0.0), 1.0)
+            s, _, _ = quintic_step_at(u)
+            return p0 + v0 * dur * (u - quintic_integral_at(u)), v0 * (1.0 - s)
+
+        self.motion, self.motion_end = motion, now + dur
+        self.plan = None
 
 
 class ShortBend(ReferenceController):
@@ -577,6 +605,8 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "right_side_lags": RightSideLags,
     # safety on one side or in one state
     "left_force_only": LeftForceOnly,
+    "force_cap_per_axis": ForceCapPerAxis,
+    "approach_stop_stalls": ApproachStopStalls,
     "drives_only_watchdog": DrivesOnlyWatchdog,
     "left_drives_on_fault": LeftDrivesOnFault,
     "estop_keeps_stepper": EstopKeepsStepper,

@@ -158,6 +158,9 @@ class ReferenceController:
         self._cycle_ns = to_ns(self.cfg.period_s)
         self._lost_logged: set[str] = set()
         self._over_cap = False  # the last cycle saw a handle force above the cap, moving
+        #: REQ-SAFE-013: the handle forces at the crawl's start, and since when they are off
+        self._plausible_tare: tuple[float, float, float, float] | None = None
+        self._implausible_since: float | None = None
         self.limits = SetpointLimits(self.device, self.cfg)
         #: the messages sent at their own cycle, after the setpoints: (name, values, cycle ns)
         self._cyclic: list[tuple[str, Callable[[], dict[str, float]], int]] = [
@@ -523,19 +526,25 @@ class ReferenceController:
             self._decelerate(now, ramp_s)
 
     def _decelerate(self, now: float, ramp_s: float | None = None) -> None:
-        """Bring an approach move to rest; a safety stop (``ramp_s``) within its ramp."""
+        """Bring an approach move to rest; a safety stop (``ramp_s``) within its ramp.
+
+        The ramp starts where and when the last setpoint was (one period ago), so this cycle's
+        setpoint moves on from it at its speed: a ramp starting now from the last position
+        would repeat that position for a cycle, a speed jump of v0 in one period (20 m/s^2 at
+        the 0.1 m/s of an approach move)."""
         p0, v0 = self._current(), self.setpoint_vel.copy()
+        t0 = now - self.cfg.period_s
         dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
         if ramp_s is not None:
             dur = min(dur, ramp_s)
 
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
-            u = min(max((t - now) / dur, 0.0), 1.0)
+            u = min(max((t - t0) / dur, 0.0), 1.0)
             s, _, _ = quintic_step_at(u)
             integral = quintic_integral_at(u)
             return p0 + v0 * dur * (u - integral), v0 * (1.0 - s)
 
-        self.motion, self.motion_end = motion, now + dur
+        self.motion, self.motion_end = motion, t0 + dur
         self.plan = None
 
     # ---------------------------------------------------------------------------- monitor
@@ -574,7 +583,7 @@ class ReferenceController:
             if d.state == _DRIVE_FAULT and sm.state in _ENABLED_STATES and not waiting:
                 log.error("controller: %s in FAULT (code %d)", axis, d.fault)
                 sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
-        peak = max(math.hypot(*f) for f in self.force.values())
+        peak = max(self._force_N(f) for f in self.force.values())
         self.peak_force = max(self.peak_force, peak)
         over = peak > self.cfg.force_cap_N and sm.moving
         if over:
@@ -583,8 +592,9 @@ class ReferenceController:
             sm.fail(FaultCode.FORCE_CAP)
         self._over_cap = over
 
-    _plausible_tare: tuple[float, float, float, float] | None = None
-    _implausible_since: float | None = None
+    def _force_N(self, f: tuple[float, float]) -> float:
+        """The magnitude of a handle's force (Fx, Fz) that the cap limits."""
+        return math.hypot(f[0], f[1])
 
     def _force_plausibility(self, now: float) -> None:
         """REQ-SAFE-013: the handle force against what the entered chain predicts.

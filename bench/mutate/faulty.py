@@ -108,6 +108,8 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "resistance_inverted": ("scenarios/active_resistance.yaml", "active"),
     "stop_ignored_in_setup": ("scenarios/start_refusals.yaml", "expect"),
     "reset_keeps_fault": ("scenarios/estop_during_motion.yaml", "state_machine"),
+    "force_cap_per_axis": ("scenarios/force_cap_diagonal.yaml", "reaction.force_cap"),
+    "approach_stop_stalls": ("scenarios/approach_stop.yaml", "setpoint_limits"),
     "ready_early": ("scenarios/active.yaml", "setup.start_pose"),
 }
 

@@ -100,6 +100,10 @@ CASES = [
     ("counter_skip", SYNC, "conformance", "counter"),
     ("slow_state_cycle", SYNC, "cycle_times", "Controller_State"),
     ("reset_keeps_fault", "scenarios/estop_during_motion.yaml", "state_machine", "idle with fault"),
+    ("force_cap_per_axis", "scenarios/force_cap_diagonal.yaml", "reaction.force_cap",
+     "after the force cap"),
+    ("approach_stop_stalls", "scenarios/approach_stop.yaml", "setpoint_limits",
+     "setpoint acceleration"),
 ]  # fmt: skip
 
 
@@ -109,7 +113,7 @@ IN_CI = {
     "ignores_estop", "sync_for_alternating", "stale_counter", "no_heartbeat",
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
-    "right_side_lags",
+    "right_side_lags", "approach_stop_stalls",
 }  # fmt: skip
 
 

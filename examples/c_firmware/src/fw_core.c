@@ -405,13 +405,14 @@ static void decelerate(struct fw *fw, double now, double ramp_s)
     if (nan_seen) {
         most = NAN;
     }
-    m->t0 = now;
+    /* from the last setpoint, one period ago: a ramp starting now would repeat its position */
+    m->t0 = now - FW_PERIOD_S;
     m->dur = fw_max(0.2, most / FW_APPROACH_ACCEL);
     if (ramp_s >= 0.0) {
         m->dur = fw_min(m->dur, ramp_s);
     }
     m->kind = FW_MOTION_DECEL;
-    fw->motion_end = now + m->dur;
+    fw->motion_end = m->t0 + m->dur;
     fw->has_plan = 0;
 }
 
