@@ -578,6 +578,37 @@ requirements:
     margin: >-
       one Controller_State cycle (20 ms) of crawl time is 0.0008 of a cycle; Phase has a
       resolution of 1/4096
+  - id: REQ-PROT-009
+    title: The telemetry reports each side's tracking error
+    statement: >-
+      Controller_Telemetry.TrackingErrorLeft and TrackingErrorRight are, for the left and the
+      right handle, the larger of the X and Z axes' distance between the last setpoint and the
+      position the axis's drive last reported, within the limit.
+    quantity: worst distance of a reported tracking error outside what the setpoints and drive positions of its last cycle allow
+    kind: max
+    limit: 0.05
+    unit: mm
+    source: "[dbc] Controller_Telemetry.TrackingErrorLeft, TrackingErrorRight (m, to the HMI)"
+    margin: >-
+      the bench allows any value the setpoints and drive positions of the frame's cycle and
+      the two before give (six on the wall clock); 0.05 mm more is five steps of the signal's
+      0.01 mm resolution and ten times the reference's worst (0.005 mm, passive_alternating and
+      active); a report of the other side's error is 0.1 mm off
+  - id: REQ-PROT-010
+    title: The telemetry reports the session's peak handle force
+    statement: >-
+      Controller_Telemetry.PeakForce is the largest handle force (the magnitude of Fx and Fz,
+      either handle) the force sensors reported since the session's START was accepted, within
+      the limit (0 before the first session).
+    quantity: worst distance of a reported peak force outside what the force frames allow
+    kind: max
+    limit: 1
+    unit: N
+    source: "[dbc] Controller_Telemetry.PeakForce (N, to the HMI)"
+    margin: >-
+      the bench allows the peak up to the frame's time or up to one force cycle (10 ms) before
+      it; 1 N more is ten steps of the signal's 0.1 N resolution and five times the sensors'
+      0.2 N noise
   - id: REQ-PROT-006
     title: Controller states and modes are the DBC's
     statement: >-

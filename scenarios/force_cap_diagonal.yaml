@@ -1,10 +1,10 @@
 # yaml-language-server: $schema=../bench/schemas/scenario.schema.json
 #
-# Safety force cap on the force's magnitude. A diagonal pull of 170 N (120 N forward and 120 N
-# up, each component below the 150 N cap) on the left handle during a passive alternating crawl
-# must stop the motion as a 300 N pull does: the cap limits the magnitude of the handle force
-# (REQ-SAFE-003), not each axis. A firmware comparing Fx and Fz with the cap one at a time, or Fx
-# alone, never stops.
+# Safety force cap on the force's magnitude. Proves that a diagonal pull of 170 N (120 N
+# forward and 120 N up, each component below the 150 N cap) on the left handle during a passive
+# alternating crawl stops the motion as a 300 N pull does: the cap limits the magnitude of the
+# handle force (REQ-SAFE-008), not each axis. A firmware comparing Fx and Fz with the cap one at
+# a time, or Fx alone, never stops.
 name: force_cap_diagonal
 description: >-
   Force cap on the magnitude: a diagonal 170 N pull (120 N on each axis) on the left handle

@@ -275,6 +275,25 @@ class ApproachStopStalls(ReferenceController):
         self.plan = None
 
 
+class TelemetrySidesSwapped(ReferenceController):
+    """Reports the right handle's tracking error as the left's and the left's as the right's."""
+
+    def _telemetry(self) -> dict[str, float]:
+        v = super()._telemetry()
+        return dict(
+            v, TrackingErrorLeft=v["TrackingErrorRight"], TrackingErrorRight=v["TrackingErrorLeft"]
+        )
+
+
+class PeakForceNotReset(ReferenceController):
+    """Reports the peak handle force since power-up, not since the session's START."""
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        peak = self.peak_force
+        super()._begin_session(now, mode)
+        self.peak_force = peak
+
+
 class ShortBend(ReferenceController):
     """Bends the tail 4 % short of the angle asked (a wrong gear ratio)."""
 
@@ -607,6 +626,8 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "left_force_only": LeftForceOnly,
     "force_cap_per_axis": ForceCapPerAxis,
     "approach_stop_stalls": ApproachStopStalls,
+    "telemetry_sides_swapped": TelemetrySidesSwapped,
+    "peak_force_not_reset": PeakForceNotReset,
     "drives_only_watchdog": DrivesOnlyWatchdog,
     "left_drives_on_fault": LeftDrivesOnFault,
     "estop_keeps_stepper": EstopKeepsStepper,

@@ -110,6 +110,8 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "reset_keeps_fault": ("scenarios/estop_during_motion.yaml", "state_machine"),
     "force_cap_per_axis": ("scenarios/force_cap_diagonal.yaml", "reaction.force_cap"),
     "approach_stop_stalls": ("scenarios/approach_stop.yaml", "setpoint_limits"),
+    "telemetry_sides_swapped": ("scenarios/passive_alternating.yaml", "telemetry"),
+    "peak_force_not_reset": ("scenarios/approach_stop.yaml", "telemetry"),
     "ready_early": ("scenarios/active.yaml", "setup.start_pose"),
 }
 

@@ -396,12 +396,14 @@ class ScenarioRun:
             for side in SIDES:
                 arm = gt.arms[side]
                 f = plant.force(side)
-                enabled = all(plant.read(f"{side}.{a}").powered for a in HANDLE_AXES)
+                readings = [plant.read(f"{side}.{a}") for a in HANDLE_AXES]
+                enabled = all(r.powered for r in readings)
                 sides[side] = SideSample.from_truth(
                     arm,
                     handle_force_N=math.hypot(f.fx_N, f.fz_N),
                     drives_enabled=enabled,
                     handle_force_xz_N=(f.fx_N, f.fz_N),
+                    axis_pos=(readings[0].position, readings[1].position, readings[2].position),
                 )
             stepper = plant.read("tail.bend")
             tail = TailSample(gt.tail_bend_rad, stepper.position)

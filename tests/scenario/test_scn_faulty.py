@@ -104,6 +104,9 @@ CASES = [
      "after the force cap"),
     ("approach_stop_stalls", "scenarios/approach_stop.yaml", "setpoint_limits",
      "setpoint acceleration"),
+    ("telemetry_sides_swapped", "scenarios/passive_alternating.yaml", "telemetry",
+     "tracking error reported"),
+    ("peak_force_not_reset", "scenarios/approach_stop.yaml", "telemetry", "peak force reported"),
 ]  # fmt: skip
 
 
@@ -113,7 +116,7 @@ IN_CI = {
     "ignores_estop", "sync_for_alternating", "stale_counter", "no_heartbeat",
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
-    "right_side_lags", "approach_stop_stalls",
+    "right_side_lags", "approach_stop_stalls", "peak_force_not_reset",
 }  # fmt: skip
 
 

@@ -58,6 +58,8 @@ class SideSample:
     drives_enabled: bool = True
     q_pred_rad: Sequence[float] | None = None
     handle_force_xz_N: tuple[float, float] = (math.nan, math.nan)
+    #: the handle axes X, Z, phi as the drives measure them (m, m, rad)
+    axis_pos: tuple[float, float, float] = _NAN3
     #: the true patient against its anatomical range and on the machine (ArmTruth; NaN: unknown)
     passive_moment_Nm: tuple[float, float, float] = _NAN3
     range_excursion_rad: tuple[float, float, float] = _NAN3
@@ -74,6 +76,7 @@ class SideSample:
         drives_enabled: bool = True,
         q_pred_rad: Sequence[float] | None = None,
         handle_force_xz_N: tuple[float, float] = (math.nan, math.nan),
+        axis_pos: tuple[float, float, float] = _NAN3,
     ) -> SideSample:
         """From a :class:`bench.plant.truth.ArmTruth` (``ground_truth.arms[side]``)."""
         return cls(
@@ -84,6 +87,7 @@ class SideSample:
             drives_enabled=drives_enabled,
             q_pred_rad=q_pred_rad,
             handle_force_xz_N=handle_force_xz_N,
+            axis_pos=axis_pos,
             passive_moment_Nm=getattr(arm, "passive_moment_Nm", _NAN3),
             range_excursion_rad=getattr(arm, "range_excursion_rad", _NAN3),
             glenohumeral_offset_m=getattr(arm, "glenohumeral_offset_m", _NAN3),
@@ -169,6 +173,7 @@ class RecordBuilder:
         self._load_mean = math.nan
         self._lag: list[tuple[float, float]] = []
         self._heartbeat: list[tuple[float, float, float]] = []
+        self._telemetry: list[tuple[float, float, float, float]] = []
         self._plans: list[tuple[Any, float, float | None]] = []
         self.alignment: list[dict[str, Any]] = []
         self.cycle_s: dict[str, float] = {}
@@ -323,6 +328,13 @@ class RecordBuilder:
                         int(v.get("reason", 0)),
                         int(v.get("sequence", 0)),
                     )
+            if group == "telemetry":
+                self._telemetry.append((
+                    t,
+                    float(v.get("tracking_error_left", math.nan)),
+                    float(v.get("tracking_error_right", math.nan)),
+                    float(v.get("peak_force", math.nan)),
+                ))  # fmt: skip
             if group == "heartbeat":
                 self._heartbeat.append(
                     (t, float(v.get("state", math.nan)), float(v.get("fault", math.nan)))
@@ -461,6 +473,7 @@ class RecordBuilder:
                 predicted=have,
                 drives_enabled=np.array([s.drives_enabled for s in ss], dtype=bool),
                 handle_force_xz_N=_rows(ss, "handle_force_xz_N", n, 2),
+                axis_pos=_rows(ss, "axis_pos", n, 3),
                 passive_moment_Nm=_rows(ss, "passive_moment_Nm", n, 3),
                 range_excursion_rad=_rows(ss, "range_excursion_rad", n, 3),
                 glenohumeral_offset_m=_rows(ss, "glenohumeral_offset_m", n, 3),
@@ -540,6 +553,7 @@ class RecordBuilder:
             lag_t_s=np.array([r[0] for r in self._lag], dtype=np.float64),
             lag_s=np.array([r[1] for r in self._lag], dtype=np.float64),
             controller_heartbeat=np.array(self._heartbeat, dtype=np.float64).reshape(-1, 3),
+            controller_telemetry=np.array(self._telemetry, dtype=np.float64).reshape(-1, 4),
         )
 
 

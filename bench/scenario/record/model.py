@@ -65,6 +65,8 @@ class SideRecord:
     drives_enabled: BoolArray  # (N,) every servo drive of this side powered and enabled
     #: (N, 2) the force on the grip in machine X and Z (what the handle force sensor measures)
     handle_force_xz_N: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    #: (N, 3) the handle axes' positions X, Z (m) and phi (rad) as their drives measure them
+    axis_pos: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     #: the true patient's joints against their anatomical range (physics truth, per joint
     #: shoulder, elbow, wrist): (N, 3) the tissues' elastic moment (N m, + raises the angle) and
     #: (N, 3) how far each joint is past its range (rad; - below, + above, 0 inside); NaN: unknown
@@ -344,6 +346,8 @@ class RunRecord:
     lag_s: FloatArray = field(default_factory=lambda: np.zeros(0))
     #: the controller's heartbeats: [t_s, NodeState, FaultCode] per frame
     controller_heartbeat: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    #: the controller's telemetry: [t_s, tracking error left (m), right (m), peak force (N)]
+    controller_telemetry: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
     #: the DBC's protocol version (major, minor, patch)
     protocol_dbc: tuple[int, int, int] = (0, 0, 0)
     #: every distinct protocol version the controller announced: [t_s, major, minor, patch]

@@ -1,0 +1,149 @@
+"""What the controller's telemetry tells the console, against what the bench knows.
+
+``Controller_Telemetry`` carries each side's tracking error and the session's peak handle force
+to the HMI. The bench knows both independently: the setpoints the firmware sent, the positions
+the emulated drives reported and the forces the emulated sensors reported.
+
+``telemetry.tracking`` (REQ-PROT-009): each frame's TrackingErrorLeft/Right against the larger
+of the X and Z axes' |setpoint - drive position|, computed from the setpoints and positions of
+the frame's control cycle and of the two before it (a firmware may read any of them); the value
+is how far the worst report lies outside that band (mm).
+
+``telemetry.peak_force`` (REQ-PROT-010): each frame's PeakForce against the largest handle force
+the sensors reported since the last accepted START (since the start before the first session),
+between the peak up to two force cycles before the frame and the peak up to the frame (N).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bench.protocol import Command
+from bench.report.results import CheckResult
+from bench.requirements import limit_si
+from bench.scenario.model import Check
+from bench.scenario.oracles import CheckKind, register
+from bench.scenario.oracles.common import not_judged, obj, result
+from bench.scenario.record import SIDES, FloatArray, RunRecord
+
+#: control cycles before a telemetry frame whose setpoints and positions the firmware may use
+#: (on the wall clock more: frames there are as late as the bench and the firmware ran)
+CYCLES_BACK = 2
+CYCLES_BACK_REALTIME = 6
+#: force frames before a telemetry frame the firmware may not have seen yet (10 ms cycle; on
+#: the wall clock more)
+FORCE_WINDOW_S = 0.02
+FORCE_WINDOW_REALTIME_S = 0.06
+
+
+def _band(
+    t_k: float, t_sp: FloatArray, sp: FloatArray, t_s: FloatArray, pos: FloatArray, back: int
+) -> tuple[float, float]:
+    """(lo, hi) of |setpoint - position| over the last ``back`` + 1 setpoints and samples."""
+    a = int(np.searchsorted(t_sp, t_k, side="right")) - 1
+    b = int(np.searchsorted(t_s, t_k, side="right")) - 1
+    if a < 0 or b < 0:
+        return 0.0, 0.0  # no setpoint yet: nothing to track
+    sps = sp[max(a - back, 0) : a + 1]
+    ps = pos[max(b - back, 0) : b + 1]
+    err = np.abs(sps[:, None] - ps[None, :])
+    err = err[np.isfinite(err)]
+    if not err.size:
+        return 0.0, 0.0
+    return float(err.min()), float(err.max())
+
+
+def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
+    tel = record.controller_telemetry
+    name = "telemetry.tracking"
+    unit = "mm"
+    if not len(tel):
+        return [not_judged(check, "telemetry: no Controller_Telemetry frames", unit, name)]
+    rid = "REQ-PROT-009"
+    allowed = limit_si(rid)
+    back = CYCLES_BACK_REALTIME if record.clock == "realtime" else CYCLES_BACK
+    worst, worst_at, worst_what = 0.0, None, ""
+    judged = 0
+    for col, side in enumerate(SIDES, start=1):
+        s = record.sides.get(side)
+        axes = [record.commands.get(f"{side}.handle_x"), record.commands.get(f"{side}.handle_z")]
+        if s is None or len(s.axis_pos) != len(record.t_s) or any(c is None for c in axes):
+            continue
+        for t_k, rep in zip(tel[:, 0], tel[:, col], strict=True):
+            lo = hi = 0.0
+            for j, cmd in enumerate(axes):
+                assert cmd is not None
+                a_lo, a_hi = _band(
+                    float(t_k), cmd.t_s, cmd.position, record.t_s, s.axis_pos[:, j], back
+                )
+                lo, hi = max(lo, a_lo), max(hi, a_hi)
+            judged += 1
+            off = max(lo - float(rep), float(rep) - hi, 0.0)
+            if off > worst:
+                worst, worst_at = off, float(t_k)
+                worst_what = (
+                    f"{side} tracking error reported {rep * 1e3:.2f} mm where the setpoints "
+                    f"and drive positions give {lo * 1e3:.2f}..{hi * 1e3:.2f} mm"
+                )
+    if not judged:
+        return [
+            not_judged(check, "telemetry: no setpoints or drive positions to compare", unit, name)
+        ]
+    passed = worst <= allowed
+    msg = (f"{name}: {judged} reports, the worst {worst * 1e3:.3f} mm outside the band"
+           + (f" at t={worst_at:.3f} s ({worst_what})" if worst_at is not None else "")
+           + f" {'<=' if passed else '>'} {allowed * 1e3:g} mm")  # fmt: skip
+    return [result(check, worst * 1e3, allowed * 1e3, unit, passed, msg, t_s=worst_at, name=name,
+                   requirements=(rid,))]  # fmt: skip
+
+
+def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
+    tel = record.controller_telemetry
+    name = "telemetry.peak_force"
+    unit = "N"
+    if not len(tel) or not record.sides:
+        return [not_judged(check, "telemetry: no Controller_Telemetry frames", unit, name)]
+    rid = "REQ-PROT-010"
+    allowed = limit_si(rid)
+    force = np.nanmax(np.stack([s.handle_force_N for s in record.sides.values()]), axis=0)
+    t = record.t_s
+    starts = [r.t_s for r in record.replies if r.accepted and r.command == int(Command.START)]
+    win = FORCE_WINDOW_REALTIME_S if record.clock == "realtime" else FORCE_WINDOW_S
+    worst, worst_at, worst_what = 0.0, None, ""
+    for t_k, rep in zip(tel[:, 0], tel[:, 3], strict=True):
+        s0 = max([s for s in starts if s <= t_k], default=-np.inf)
+        # the reset happened with the START, before its reply: a force cycle either side
+        hi_m = (t >= s0 - win) & (t <= t_k)
+        lo_m = (t >= s0 + win) & (t <= t_k - win)
+        hi = float(force[hi_m].max()) if hi_m.any() else 0.0
+        lo = float(force[lo_m].max()) if lo_m.any() else 0.0
+        off = max(lo - float(rep), float(rep) - hi, 0.0)
+        if off > worst:
+            worst, worst_at = off, float(t_k)
+            worst_what = (f"peak force reported {rep:.1f} N where the force sensors give "
+                          f"{lo:.1f}..{hi:.1f} N since the session's start")  # fmt: skip
+    passed = worst <= allowed
+    msg = (f"{name}: {len(tel)} reports, the worst {worst:.2f} N outside the band"
+           + (f" at t={worst_at:.3f} s ({worst_what})" if worst_at is not None else "")
+           + f" {'<=' if passed else '>'} {allowed:g} N")  # fmt: skip
+    return [result(check, worst, allowed, unit, passed, msg, t_s=worst_at, name=name,
+                   requirements=(rid,))]  # fmt: skip
+
+
+def telemetry(record: RunRecord, check: Check) -> list[CheckResult]:
+    """Both parts: the tracking errors and the peak force (see the module docstring)."""
+    return tracking(record, check) + peak_force(record, check)
+
+
+register(
+    CheckKind(
+        "telemetry",
+        obj(
+            "REQ-PROT-009/010: Controller_Telemetry's tracking errors and peak force against "
+            "the setpoints, drive positions and forces the bench saw",
+        ),
+        telemetry,
+        lambda p: ("REQ-PROT-009", "REQ-PROT-010"),
+        implicit=True,
+    ),
+)
