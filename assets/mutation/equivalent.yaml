@@ -37,3 +37,19 @@ equivalent:
     reason: >-
       the initial _active_stopping False -> True: _begin_session resets it before anything
       reads it (_active runs, and _begin_stop sets it, only in an active session)
+  - id: reference.py:ReferenceController._forget_session:const:5f36af
+    reason: >-
+      RESET leaving active_s and active_rate at -1.0 instead of 0: only _active reads them, it
+      runs only in an active session, and _begin_session sets both to 0 before it starts
+  - id: states.py:SessionStateMachine.__init__:del:2d5cd1
+    reason: >-
+      the initial _stop_target: it is read only in STOPPING, and the one way into STOPPING
+      (_begin_stop) sets it first
+  - id: reference.py:ReferenceController._answer:const:76fa54
+    reason: >-
+      0 <= raw -> -1 <= raw: raw is the unsigned Command signal of Hmi_SessionCommand, never
+      negative, so both bounds admit the same values
+  - id: inputs.py:HmiIn:const:5d56c6
+    reason: >-
+      the console's mode before any session command, 0 -> 1: the mode is read only when a
+      command is acted on, after the same frame's Mode has been stored
