@@ -598,8 +598,9 @@ requirements:
     title: The telemetry reports the session's peak handle force
     statement: >-
       Controller_Telemetry.PeakForce is the largest handle force (the magnitude of Fx and Fz,
-      either handle) the force sensors reported since the session's START was accepted, within
-      the limit (0 before the first session).
+      either handle) the force sensors reported since the session's START was accepted: at
+      least every force while the session moved (running, stopping), none from before that
+      START (forces while ready, idle or in fault may count or not), within the limit.
     quantity: worst distance of a reported peak force outside what the force frames allow
     kind: max
     limit: 1

@@ -9,22 +9,23 @@ of the X and Z axes' |setpoint - drive position|, computed from the setpoints an
 the frame's control cycle and of the two before it (a firmware may read any of them); the value
 is how far the worst report lies outside that band (mm).
 
-``telemetry.peak_force`` (REQ-PROT-010): each frame's PeakForce against the largest handle force
-the sensors reported since the last accepted START (since the start before the first session),
-between the peak up to two force cycles before the frame and the peak up to the frame (N).
+``telemetry.peak_force`` (REQ-PROT-010): each frame's PeakForce against the handle forces the
+sensors reported since the last accepted START (since the start before the first session): at
+least the largest while that session moved (running, stopping) up to two force cycles before
+the frame, at most the largest of any state up to the frame; no force from before the START (N).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from bench.protocol import Command
+from bench.protocol import Command, State
 from bench.report.results import CheckResult
 from bench.requirements import limit_si
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import not_judged, obj, result
-from bench.scenario.record import SIDES, FloatArray, RunRecord
+from bench.scenario.record import SIDES, BoolArray, FloatArray, RunRecord
 
 #: control cycles before a telemetry frame whose setpoints and positions the firmware may use
 #: (on the wall clock more: frames there are as late as the bench and the firmware ran)
@@ -34,6 +35,8 @@ CYCLES_BACK_REALTIME = 6
 #: the wall clock more)
 FORCE_WINDOW_S = 0.02
 FORCE_WINDOW_REALTIME_S = 0.06
+#: a Controller_State cycle and a little: how late the bench may hear of a state change
+STATE_LAG_S = 0.03
 
 
 def _band(
@@ -97,6 +100,15 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
                    requirements=(rid,))]  # fmt: skip
 
 
+def _moving(record: RunRecord, t: FloatArray) -> BoolArray:
+    tl = record.timeline
+    if not len(tl):
+        return np.zeros(len(t), dtype=bool)
+    at = np.searchsorted(tl.t_s, t, side="right") - 1
+    state = np.where(at >= 0, tl.state[np.clip(at, 0, None)], -1)
+    return np.asarray(np.isin(state, [int(State.RUNNING), int(State.STOPPING)]), dtype=bool)
+
+
 def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
     tel = record.controller_telemetry
     name = "telemetry.peak_force"
@@ -108,20 +120,25 @@ def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
     force = np.nanmax(np.stack([s.handle_force_N for s in record.sides.values()]), axis=0)
     t = record.t_s
     starts = [r.t_s for r in record.replies if r.accepted and r.command == int(Command.START)]
+    # in motion: the controller said so at the sample and at its next Controller_State (a state
+    # it left, say for estop_latched, it may have left a frame before the bench heard of it)
+    moving = _moving(record, t) & _moving(record, t + STATE_LAG_S)
     win = FORCE_WINDOW_REALTIME_S if record.clock == "realtime" else FORCE_WINDOW_S
     worst, worst_at, worst_what = 0.0, None, ""
     for t_k, rep in zip(tel[:, 0], tel[:, 3], strict=True):
         s0 = max([s for s in starts if s <= t_k], default=-np.inf)
         # the reset happened with the START, before its reply: a force cycle either side
         hi_m = (t >= s0 - win) & (t <= t_k)
-        lo_m = (t >= s0 + win) & (t <= t_k - win)
+        lo_m = (t >= s0 + win) & (t <= t_k - win) & moving
         hi = float(force[hi_m].max()) if hi_m.any() else 0.0
         lo = float(force[lo_m].max()) if lo_m.any() else 0.0
         off = max(lo - float(rep), float(rep) - hi, 0.0)
         if off > worst:
             worst, worst_at = off, float(t_k)
-            worst_what = (f"peak force reported {rep:.1f} N where the force sensors give "
-                          f"{lo:.1f}..{hi:.1f} N since the session's start")  # fmt: skip
+            worst_what = (
+                f"peak force reported {rep:.1f} N where the force sensors give "
+                f"{lo:.1f} N (in motion)..{hi:.1f} N since the session's START"
+            )
     passed = worst <= allowed
     msg = (f"{name}: {len(tel)} reports, the worst {worst:.2f} N outside the band"
            + (f" at t={worst_at:.3f} s ({worst_what})" if worst_at is not None else "")
