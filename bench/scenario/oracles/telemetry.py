@@ -4,10 +4,11 @@
 to the HMI. The bench knows both independently: the setpoints the firmware sent, the positions
 the emulated drives reported and the forces the emulated sensors reported.
 
-``telemetry.tracking`` (REQ-PROT-009): each frame's TrackingErrorLeft/Right against the larger
-of the X and Z axes' |setpoint - drive position|, computed from the setpoints and positions of
-the frame's control cycle and of the two before it (a firmware may read any of them); the value
-is how far the worst report lies outside that band (mm).
+``telemetry.tracking`` (REQ-PROT-009): while the drives follow setpoints (setup, running,
+stopping), each frame's TrackingErrorLeft/Right against the larger of the X and Z axes'
+|setpoint - drive position|, computed from the setpoints and positions of the frame's control
+cycle and of the two before it (a firmware may read any of them); the value is how far the
+worst report lies outside that band (mm).
 
 ``telemetry.peak_force`` (REQ-PROT-010): each frame's PeakForce against the handle forces the
 sensors reported since the last accepted START (since the start before the first session): at
@@ -37,6 +38,11 @@ FORCE_WINDOW_S = 0.02
 FORCE_WINDOW_REALTIME_S = 0.06
 #: a Controller_State cycle and a little: how late the bench may hear of a state change
 STATE_LAG_S = 0.03
+#: a session's motion (the peak force counts these forces at least)
+SESSION = (State.RUNNING, State.STOPPING)
+#: the drives follow setpoints: the tracking errors are judged (in fault or idle the setpoints
+#: are gone and a firmware may report 0)
+FOLLOWING = (State.SETUP, State.RUNNING, State.STOPPING)
 
 
 def _band(
@@ -65,6 +71,12 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
     rid = "REQ-PROT-009"
     allowed = limit_si(rid)
     back = CYCLES_BACK_REALTIME if record.clock == "realtime" else CYCLES_BACK
+    t_tel = tel[:, 0]
+    following = (
+        _moving(record, t_tel - STATE_LAG_S, FOLLOWING)
+        & _moving(record, t_tel, FOLLOWING)
+        & _moving(record, t_tel + STATE_LAG_S, FOLLOWING)
+    )
     worst, worst_at, worst_what = 0.0, None, ""
     judged = 0
     for col, side in enumerate(SIDES, start=1):
@@ -72,7 +84,9 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
         axes = [record.commands.get(f"{side}.handle_x"), record.commands.get(f"{side}.handle_z")]
         if s is None or len(s.axis_pos) != len(record.t_s) or any(c is None for c in axes):
             continue
-        for t_k, rep in zip(tel[:, 0], tel[:, col], strict=True):
+        for t_k, rep, judge in zip(t_tel, tel[:, col], following, strict=True):
+            if not judge:
+                continue
             lo = hi = 0.0
             for j, cmd in enumerate(axes):
                 assert cmd is not None
@@ -100,13 +114,14 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
                    requirements=(rid,))]  # fmt: skip
 
 
-def _moving(record: RunRecord, t: FloatArray) -> BoolArray:
+def _moving(record: RunRecord, t: FloatArray, states: tuple[State, ...] = SESSION) -> BoolArray:
+    """Whether the controller's last Controller_State at each of ``t`` is one of ``states``."""
     tl = record.timeline
     if not len(tl):
         return np.zeros(len(t), dtype=bool)
     at = np.searchsorted(tl.t_s, t, side="right") - 1
     state = np.where(at >= 0, tl.state[np.clip(at, 0, None)], -1)
-    return np.asarray(np.isin(state, [int(State.RUNNING), int(State.STOPPING)]), dtype=bool)
+    return np.asarray(np.isin(state, [int(s) for s in states]), dtype=bool)
 
 
 def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
