@@ -581,8 +581,8 @@ requirements:
   - id: REQ-PROT-009
     title: The telemetry reports each side's tracking error
     statement: >-
-      While the drives follow setpoints (setup, running, stopping),
-      Controller_Telemetry.TrackingErrorLeft and TrackingErrorRight are, for the left and the
+      While the drives follow setpoints (setup, running, stopping) and every drive's status
+      arrives, Controller_Telemetry.TrackingErrorLeft and TrackingErrorRight are, for the left and the
       right handle, the larger of the X and Z axes' distance between the last setpoint and the
       position the axis's drive last reported, within the limit.
     quantity: worst distance of a reported tracking error outside what the setpoints and drive positions of its last cycle allow

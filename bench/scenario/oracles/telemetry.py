@@ -5,10 +5,11 @@ to the HMI. The bench knows both independently: the setpoints the firmware sent,
 the emulated drives reported and the forces the emulated sensors reported.
 
 ``telemetry.tracking`` (REQ-PROT-009): while the drives follow setpoints (setup, running,
-stopping), each frame's TrackingErrorLeft/Right against the larger of the X and Z axes'
-|setpoint - drive position|, computed from the setpoints and positions of the frame's control
-cycle and of the two before it (a firmware may read any of them); the value is how far the
-worst report lies outside that band (mm).
+stopping) and no fault is injected (bus faults, heartbeat and status losses), each frame's
+TrackingErrorLeft/Right against the larger of the X and Z axes' |setpoint - drive position|,
+computed from the setpoints and positions of the frame's control cycle and of the two before it
+(a firmware may read any of them); the value is how far the worst report lies outside that band
+(mm).
 
 ``telemetry.peak_force`` (REQ-PROT-010): each frame's PeakForce against the handle forces the
 sensors reported since the last accepted START (since the start before the first session): at
@@ -25,6 +26,7 @@ from bench.report.results import CheckResult
 from bench.requirements import limit_si
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
+from bench.scenario.oracles.bus import fault_windows
 from bench.scenario.oracles.common import not_judged, obj, result
 from bench.scenario.record import SIDES, BoolArray, FloatArray, RunRecord
 
@@ -77,6 +79,10 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
         & _moving(record, t_tel, FOLLOWING)
         & _moving(record, t_tel + STATE_LAG_S, FOLLOWING)
     )
+    # while a fault is injected the firmware's view of a drive may rightly be stale (its
+    # status frames lost or corrupted): nothing to compare with
+    for a, b in fault_windows(record):
+        following &= (t_tel < a) | (t_tel > b)
     worst, worst_at, worst_what = 0.0, None, ""
     judged = 0
     for col, side in enumerate(SIDES, start=1):
