@@ -53,3 +53,14 @@ equivalent:
     reason: >-
       the console's mode before any session command, 0 -> 1: the mode is read only when a
       command is acted on, after the same frame's Mode has been stored
+  - id: reference.py:ReferenceController._telemetry:const:cb9cb5
+    reason: >-
+      range(2) -> range(4) over the sides: the extra sides slice no axes (SERVO_AXES has six)
+      and append 0.0 errors that nothing reads; only errs[0] and errs[1] are sent
+  - id: reference.py:ReferenceController._telemetry:const:ec77df
+    reason: >-
+      range(2) -> range(3) over the sides: the same as range(4), one unread 0.0 more
+  - id: reference.py:ReferenceController._telemetry:const:5f36af
+    reason: >-
+      a side's error starting at -1.0 instead of 0: with a finite setpoint the max is a
+      distance (>= 0); with none it stays -1.0 and the codec clips it to the signal's minimum 0
