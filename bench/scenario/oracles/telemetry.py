@@ -112,12 +112,20 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
         return [
             not_judged(check, "telemetry: no setpoints or drive positions to compare", unit, name)
         ]
+    return [_verdict(check, name, rid, judged, worst * 1e3, allowed * 1e3, unit, worst_at,
+                     worst_what)]  # fmt: skip
+
+
+def _verdict(
+    check: Check, name: str, rid: str, reports: int, worst: float, allowed: float, unit: str,
+    at: float | None, what: str,
+) -> CheckResult:  # fmt: skip
+    """How far the worst report lies outside its band (in ``unit``), against the limit."""
     passed = worst <= allowed
-    msg = (f"{name}: {judged} reports, the worst {worst * 1e3:.3f} mm outside the band"
-           + (f" at t={worst_at:.3f} s ({worst_what})" if worst_at is not None else "")
-           + f" {'<=' if passed else '>'} {allowed * 1e3:g} mm")  # fmt: skip
-    return [result(check, worst * 1e3, allowed * 1e3, unit, passed, msg, t_s=worst_at, name=name,
-                   requirements=(rid,))]  # fmt: skip
+    msg = (f"{name}: {reports} reports, the worst {worst:.3g} {unit} outside the band"
+           + (f" at t={at:.3f} s ({what})" if at is not None else "")
+           + f" {'<=' if passed else '>'} {allowed:g} {unit}")  # fmt: skip
+    return result(check, worst, allowed, unit, passed, msg, t_s=at, name=name, requirements=(rid,))
 
 
 def _moving(record: RunRecord, t: FloatArray, states: tuple[State, ...] = SESSION) -> BoolArray:
@@ -160,12 +168,7 @@ def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
                 f"peak force reported {rep:.1f} N where the force sensors give "
                 f"{lo:.1f} N (in motion)..{hi:.1f} N since the session's START"
             )
-    passed = worst <= allowed
-    msg = (f"{name}: {len(tel)} reports, the worst {worst:.2f} N outside the band"
-           + (f" at t={worst_at:.3f} s ({worst_what})" if worst_at is not None else "")
-           + f" {'<=' if passed else '>'} {allowed:g} N")  # fmt: skip
-    return [result(check, worst, allowed, unit, passed, msg, t_s=worst_at, name=name,
-                   requirements=(rid,))]  # fmt: skip
+    return [_verdict(check, name, rid, len(tel), worst, allowed, unit, worst_at, worst_what)]
 
 
 def telemetry(record: RunRecord, check: Check) -> list[CheckResult]:
