@@ -50,18 +50,24 @@ FOLLOWING = (State.SETUP, State.RUNNING, State.STOPPING)
 def _band(
     t_k: float, t_sp: FloatArray, sp: FloatArray, t_s: FloatArray, pos: FloatArray, back: int
 ) -> tuple[float, float]:
-    """(lo, hi) of |setpoint - position| over the last ``back`` + 1 setpoints and samples."""
+    """(lo, hi) of |setpoint - position| for each of the last ``back`` + 1 cycles' setpoint
+    with the drive position of its own cycle or of the cycle before (what a firmware has when
+    it sends: its latest setpoint, the latest status it received)."""
     a = int(np.searchsorted(t_sp, t_k, side="right")) - 1
     b = int(np.searchsorted(t_s, t_k, side="right")) - 1
     if a < 0 or b < 0:
         return 0.0, 0.0  # no setpoint yet: nothing to track
-    sps = sp[max(a - back, 0) : a + 1]
-    ps = pos[max(b - back, 0) : b + 1]
-    err = np.abs(sps[:, None] - ps[None, :])
-    err = err[np.isfinite(err)]
-    if not err.size:
+    err = [
+        abs(float(sp[a - d]) - float(pos[j]))
+        for d in range(back + 1)
+        if a - d >= 0
+        for j in (b - d, b - d - 1)
+        if j >= 0
+    ]
+    err = [e for e in err if np.isfinite(e)]
+    if not err:
         return 0.0, 0.0
-    return float(err.min()), float(err.max())
+    return min(err), max(err)
 
 
 def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
