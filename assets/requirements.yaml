@@ -417,10 +417,10 @@ requirements:
       that model within the limit.
     quantity: worst |measured - modelled| crawl time (s of eq. 4 time)
     kind: max
-    limit: 0.15
+    limit: 0.3
     unit: s
-    noise_floor: "reference: 0.002-0.016 s at seed 0 (bench run scenarios/active_resistance.yaml); 0.015-0.064 s for active.yaml over seeds 0-3 (the force sensors' 0.2 N noise, rectified by the dead band, is what the firmware integrates; the limit is about 2.3 times the worst seed; a firmware that ignores the resistance or has a 20 N dead band is off by about 3 s)"
-    margin: "three times the worst floor; ignoring one resistance level is off by seconds"
+    noise_floor: "reference over seeds 0-19 (bench perf seeds): active.yaml 0.015-0.133 s, active_resistance 0.002-0.045 s, force_cap_active 0.006-0.009 s (the force sensors' 0.2 N noise, rectified by the dead band, is what the firmware integrates); a firmware that ignores the resistance or has a 20 N dead band is off by about 3 s"
+    margin: "2.25 times the worst of 20 seeds (0.133 s); the bugs it must catch are ten times the limit off"
     source: "[paper] A.1 active training; [design] admittance model"
     parameters: {mass_kg: 4.0, damping_Ns_per_level: 8.0, dead_band_N: 5.0, max_rate: 2.0}
   - id: REQ-ACT-002
@@ -604,13 +604,15 @@ requirements:
       START (forces while ready, idle or in fault may count or not), within the limit.
     quantity: worst distance of a reported peak force outside what the force frames allow
     kind: max
-    limit: 1
+    limit: 2
     unit: N
     source: "[dbc] Controller_Telemetry.PeakForce (N, to the HMI)"
     margin: >-
-      the bench allows the peak up to the frame's time or up to one force cycle (10 ms) before
-      it; 1 N more is ten steps of the signal's 0.1 N resolution and five times the sensors'
-      0.2 N noise
+      the bench allows the peak up to the frame's time or up to two force cycles (20 ms) before
+      it; the reference's worst over seeds 0-19 of the force-sensitive scenarios is 0.69 N (the
+      bench samples the sensors' noisy readings at its own times, the firmware's frames carry
+      others); 2 N is ten times the sensors' 0.2 N noise, far below the forces a wrong peak
+      misses (a session's own 15 N, an earlier session's 300 N)
   - id: REQ-PROT-006
     title: Controller states and modes are the DBC's
     statement: >-

@@ -300,7 +300,7 @@ def test_active_mode_follows_the_admittance_at_its_resistance() -> None:
     ignored = _active_record(3)
     ignored.events[-1] = _command(0.995, Command.START, mode=int(Mode.ACTIVE), resistance=0.8,
                                   repetitions=0)  # fmt: skip
-    fails(one(ignored, "active"), "at resistance level 8", "> limit 0.15 s")
+    fails(one(ignored, "active"), "at resistance level 8", "> limit 0.3 s")
 
 
 # -- the wall clock -------------------------------------------------------------------------------
