@@ -21,7 +21,7 @@ from bench.controller.inputs import AXIS_NODE, NODES
 from bench.controller.reference import ReferenceController
 from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device.model import Device
-from bench.kinematics.session import CrawlPlan, quintic_integral_at, quintic_step_at
+from bench.kinematics.session import CrawlPlan
 from bench.protocol import DriveCommand, DriveState, StepperCommand
 
 
@@ -260,19 +260,8 @@ class ApproachStopStalls(ReferenceController):
     first setpoint of the ramp repeats the last one: a speed jump in one period (the reference
     had this bug until the approach_stop scenario showed it)."""
 
-    def _decelerate(self, now: float, ramp_s: float | None = None) -> None:
-        p0, v0 = self._current(), self.setpoint_vel.copy()
-        dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
-        if ramp_s is not None:
-            dur = min(dur, ramp_s)
-
-        def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
-            u = min(max((t - now) / dur, 0.0), 1.0)
-            s, _, _ = quintic_step_at(u)
-            return p0 + v0 * dur * (u - quintic_integral_at(u)), v0 * (1.0 - s)
-
-        self.motion, self.motion_end = motion, now + dur
-        self.plan = None
+    def _decel_origin(self, now: float) -> float:
+        return now
 
 
 class TelemetrySidesSwapped(ReferenceController):

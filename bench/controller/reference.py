@@ -533,7 +533,7 @@ class ReferenceController:
         would repeat that position for a cycle, a speed jump of v0 in one period (20 m/s^2 at
         the 0.1 m/s of an approach move)."""
         p0, v0 = self._current(), self.setpoint_vel.copy()
-        t0 = now - self.cfg.period_s
+        t0 = self._decel_origin(now)
         dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
         if ramp_s is not None:
             dur = min(dur, ramp_s)
@@ -546,6 +546,10 @@ class ReferenceController:
 
         self.motion, self.motion_end = motion, t0 + dur
         self.plan = None
+
+    def _decel_origin(self, now: float) -> float:
+        """When the last setpoint was commanded: where a deceleration ramp starts."""
+        return now - self.cfg.period_s
 
     # ---------------------------------------------------------------------------- monitor
     def _monitor(self, now: float) -> None:
