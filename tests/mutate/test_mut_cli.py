@@ -33,8 +33,8 @@ def chosen() -> dict[str, Mutant]:
     return {
         # a pressed e-stop is never latched: short_estop must catch it
         "killed": pick("_monitor", "cmp", "sm.state is not State.ESTOP_LATCHED"),
-        # the telemetry's tracking error: no check of short_estop reads it
-        "survived": pick("_telemetry", "minmax", "max(e, abs(sp - self.drives[axis].position))"),
+        # the force plausibility's tare one cycle later: nothing of short_estop tells it apart
+        "survived": pick("_force_plausibility", "cmp", "now >= self.plan_t0"),
         # abs(a - b) == abs(b - a): equivalent, and so reviewed
         "equivalent": pick("_telemetry", "swap", "sp - self.drives[axis].position"),
         # active mode: short_estop never runs it
