@@ -600,8 +600,9 @@ requirements:
     statement: >-
       Controller_Telemetry.PeakForce is the largest handle force (the magnitude of Fx and Fz,
       either handle) the force sensors reported since the session's START was accepted: at
-      least every force while the session moved (running, stopping), none from before that
-      START (forces while ready, idle or in fault may count or not), within the limit.
+      least every force held for a force cycle while the session moved (running, stopping),
+      none from before that START (forces while ready, idle or in fault may count or not),
+      within the limit.
     quantity: worst distance of a reported peak force outside what the force frames allow
     kind: max
     limit: 2

@@ -12,9 +12,10 @@ computed from the setpoints and positions of the frame's control cycle and of th
 (mm).
 
 ``telemetry.peak_force`` (REQ-PROT-010): each frame's PeakForce against the handle forces the
-sensors reported since the last accepted START (since the start before the first session): at
-least the largest while that session moved (running, stopping) up to two force cycles before
-the frame, at most the largest of any state up to the frame; no force from before the START (N).
+sensors reported since the last accepted START: at least the largest held for a force cycle
+while that session moved (running, stopping) up to two force cycles before the frame, at most
+the largest of any state up to the frame; no force from before the START (N). Frames before
+the record's first session are not judged (an external firmware may have run before).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ FORCE_WINDOW_S = 0.02
 FORCE_WINDOW_REALTIME_S = 0.06
 #: a Controller_State cycle and a little: how late the bench may hear of a state change
 STATE_LAG_S = 0.03
+STATE_LAG_REALTIME_S = 0.1
 #: a session's motion (the peak force counts these forces at least)
 SESSION = (State.RUNNING, State.STOPPING)
 #: the drives follow setpoints: the tracking errors are judged (in fault or idle the setpoints
@@ -155,18 +157,31 @@ def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
     force = np.nanmax(np.stack([s.handle_force_N for s in record.sides.values()]), axis=0)
     t = record.t_s
     starts = [r.t_s for r in record.replies if r.accepted and r.command == int(Command.START)]
+    if not starts:
+        return [not_judged(check, "telemetry: no session started", unit, name)]
+    realtime = record.clock == "realtime"
     # in motion: the controller said so at the sample and at its next Controller_State (a state
     # it left, say for estop_latched, it may have left a frame before the bench heard of it)
-    moving = _moving(record, t) & _moving(record, t + STATE_LAG_S)
-    win = FORCE_WINDOW_REALTIME_S if record.clock == "realtime" else FORCE_WINDOW_S
+    lag = STATE_LAG_REALTIME_S if realtime else STATE_LAG_S
+    moving = _moving(record, t) & _moving(record, t + lag)
+    win = FORCE_WINDOW_REALTIME_S if realtime else FORCE_WINDOW_S
+    # a force the sensors must have reported: held over a force cycle of samples (a spike
+    # between two force frames is in the record but in no frame)
+    n = max(1, int(round(win / max(record.dt_s, 1e-9))))
+    held = np.full(len(force), -np.inf)
+    if len(force) >= n:
+        held[n - 1 :] = np.lib.stride_tricks.sliding_window_view(force, n).min(axis=1)
     worst, worst_at, worst_what = 0.0, None, ""
     for t_k, rep in zip(tel[:, 0], tel[:, 3], strict=True):
-        s0 = max([s for s in starts if s <= t_k], default=-np.inf)
+        if t_k < starts[0] + win:
+            continue  # before this record's first session: a firmware may carry an older peak
+        s0 = max(s for s in starts if s <= t_k)
         # the reset happened with the START, before its reply: a force cycle either side
         hi_m = (t >= s0 - win) & (t <= t_k)
-        lo_m = (t >= s0 + win) & (t <= t_k - win) & moving
+        lo_m = (t >= s0 + 2 * win) & (t <= t_k - win) & moving
         hi = float(force[hi_m].max()) if hi_m.any() else 0.0
-        lo = float(force[lo_m].max()) if lo_m.any() else 0.0
+        lo = float(held[lo_m].max()) if lo_m.any() else 0.0
+        lo = max(lo, 0.0)
         off = max(lo - float(rep), float(rep) - hi, 0.0)
         if off > worst:
             worst, worst_at = off, float(t_k)
