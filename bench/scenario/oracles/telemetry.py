@@ -32,9 +32,10 @@ from bench.scenario.oracles.common import not_judged, obj, result
 from bench.scenario.record import SIDES, BoolArray, FloatArray, RunRecord
 
 #: control cycles before a telemetry frame whose setpoints and positions the firmware may use
-#: (on the wall clock more: frames there are as late as the bench and the firmware ran)
+#: (on the wall clock 20: when a firmware read its inputs is not known to a cycle there; an
+#: external reference at speed 2 was 0.09 mm outside a 6-cycle band)
 CYCLES_BACK = 2
-CYCLES_BACK_REALTIME = 6
+CYCLES_BACK_REALTIME = 20
 #: force frames before a telemetry frame the firmware may not have seen yet (10 ms cycle; on
 #: the wall clock more)
 FORCE_WINDOW_S = 0.02
