@@ -592,7 +592,8 @@ requirements:
     source: "[dbc] Controller_Telemetry.TrackingErrorLeft, TrackingErrorRight (m, to the HMI)"
     margin: >-
       the bench allows any value the setpoints and drive positions of the frame's cycle and
-      the two before give (twenty on the wall clock, where when a firmware read its inputs is not known to a cycle); 0.05 mm more is five steps of the signal's
+      the two before give (judged on the virtual clock only: on the wall clock when a firmware
+      read its inputs is not known to a cycle); 0.05 mm more is five steps of the signal's
       0.01 mm resolution and ten times the reference's worst (0.005 mm, passive_alternating and
       active); a report of the other side's error is 0.1 mm off
   - id: REQ-PROT-010

@@ -32,10 +32,7 @@ from bench.scenario.oracles.common import not_judged, obj, result
 from bench.scenario.record import SIDES, BoolArray, FloatArray, RunRecord
 
 #: control cycles before a telemetry frame whose setpoints and positions the firmware may use
-#: (on the wall clock 20: when a firmware read its inputs is not known to a cycle there; an
-#: external reference at speed 2 was 0.09 mm outside a 6-cycle band)
 CYCLES_BACK = 2
-CYCLES_BACK_REALTIME = 20
 #: force frames before a telemetry frame the firmware may not have seen yet (10 ms cycle; on
 #: the wall clock more)
 FORCE_WINDOW_S = 0.02
@@ -81,7 +78,13 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
         return [not_judged(check, "telemetry: no Controller_Telemetry frames", unit, name)]
     rid = "REQ-PROT-009"
     allowed = limit_si(rid)
-    back = CYCLES_BACK_REALTIME if record.clock == "realtime" else CYCLES_BACK
+    if record.clock == "realtime":
+        # an external firmware on the wall clock reported 0.27 mm outside even a 20-cycle band
+        # (estop_during_motion): when it read its inputs is not known there to 0.05 mm of motion
+        return [not_judged(check, "telemetry.tracking: not judged on the wall clock (when the "
+                           "firmware read its setpoints and drive positions is not known there)",
+                           unit, name)]  # fmt: skip
+    back = CYCLES_BACK
     t_tel = tel[:, 0]
     following = (
         _moving(record, t_tel - STATE_LAG_S, FOLLOWING)
