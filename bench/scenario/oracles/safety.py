@@ -405,6 +405,11 @@ def _bus_fault(record: RunRecord, check: Check, base: str, ev: Event) -> list[Ch
         windows = [w for w in fault_windows(record, msg) if w[0] == t]
         if fourth is not None and windows and fourth >= windows[0][1] - FAULT_WINDOW_MARGIN_S:
             fourth = None
+        if record.clock == "realtime":
+            # on the wall clock the firmware's cycle and the bench's frames jitter against each
+            # other by more than the 5 ms between the third and fourth bad frame: the deadline
+            # (widened by the bench's lateness) is judged, the frame order is not
+            fourth = None
         return _disable_and_report(
             record, check, base, "REQ-SAFE-009", t, third, FaultCode.E2E, f"the third bad {msg}",
             before=(fourth, f"the fourth bad {msg}") if fourth is not None else None,
