@@ -20,6 +20,7 @@ from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import (
     POSITIVE,
+    in_windows,
     limit,
     not_judged,
     obj,
@@ -32,9 +33,7 @@ from bench.scenario.record import (
     HEARTBEAT_LOSS_END,
     HEARTBEAT_LOSS_START,
     HMI_COMMAND,
-    BoolArray,
     Event,
-    FloatArray,
     RunRecord,
 )
 
@@ -91,13 +90,6 @@ def _concerns(record: RunRecord, ev: Event, message: str) -> bool:
     return True
 
 
-def _in_windows(t: FloatArray, windows: list[tuple[float, float]]) -> BoolArray:
-    out = np.zeros(len(t), dtype=bool)
-    for a, b in windows:
-        out |= (t >= a) & (t <= b)
-    return out
-
-
 def _from_controller(record: RunRecord, message: str) -> bool:
     return record.senders.get(message) == CONTROLLER or message == "?"
 
@@ -110,7 +102,7 @@ def conformance(record: RunRecord, check: Check) -> CheckResult:
         for r in record.rejections
         if r.kind in CONFORMANCE_KINDS
         and _from_controller(record, r.message)
-        and not _in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
+        and not in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
     ]
     wrong_version = [
         x for x in record.protocol_seen
@@ -162,7 +154,7 @@ def e2e(record: RunRecord, check: Check) -> CheckResult:
     inside the fault window). Value: the unexpected rejections."""
     rej = [r for r in record.rejections if r.kind in E2E_KINDS]
     unexpected = [
-        r for r in rej if not _in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
+        r for r in rej if not in_windows(np.array([r.t_s]), fault_windows(record, r.message))[0]
     ]
     problems: list[str] = []
     if unexpected:
@@ -186,7 +178,7 @@ def e2e(record: RunRecord, check: Check) -> CheckResult:
         injected += 1
         what = f"{ev.info.get('fault')} {ev.info.get('message') or ev.info.get('node') or 'all'}"
         wins = [w for w in fault_windows(record, ev.info.get("message")) if w[0] == ev.t_s]
-        at_bench = any(_in_windows(np.array([r.t_s]), wins)[0] for r in rej)
+        at_bench = any(in_windows(np.array([r.t_s]), wins)[0] for r in rej)
         at_controller = bool(((tl.t_s >= ev.t_s) & (tl.fault == int(FaultCode.E2E))).any())
         if at_bench or at_controller:
             caught += 1

@@ -12,7 +12,7 @@ from bench.protocol import State
 from bench.report.results import CheckResult
 from bench.requirements import requirement
 from bench.scenario.model import Check
-from bench.scenario.record import SIDES, FloatArray, IntArray, RunRecord
+from bench.scenario.record import SIDES, BoolArray, FloatArray, IntArray, RunRecord
 
 if TYPE_CHECKING:
     from bench.scenario.steps import ParseContext
@@ -90,13 +90,26 @@ def notes(parts: Iterable[str]) -> str:
     return f"; {text}" if text else ""
 
 
-def states_at_samples(record: RunRecord) -> IntArray:
-    """The controller state in force at each sample (the last Controller_State; -1 before)."""
+def states_at(record: RunRecord, t: FloatArray) -> IntArray:
+    """The controller state in force at each of ``t`` (the last Controller_State; -1 before)."""
     tl = record.timeline
     if not len(tl):
-        return np.full(len(record.t_s), -1, dtype=np.int64)
-    idx = np.searchsorted(tl.t_s, record.t_s, side="right") - 1
+        return np.full(len(t), -1, dtype=np.int64)
+    idx = np.searchsorted(tl.t_s, t, side="right") - 1
     return np.asarray(np.where(idx >= 0, tl.state[np.clip(idx, 0, None)], -1), dtype=np.int64)
+
+
+def states_at_samples(record: RunRecord) -> IntArray:
+    """The controller state in force at each sample (the last Controller_State; -1 before)."""
+    return states_at(record, record.t_s)
+
+
+def in_windows(t: FloatArray, windows: list[tuple[float, float]]) -> BoolArray:
+    """Whether each of ``t`` lies in one of ``windows`` ([start, end], ends included)."""
+    out = np.zeros(len(t), dtype=bool)
+    for a, b in windows:
+        out |= (t >= a) & (t <= b)
+    return out
 
 
 def state_name(v: int) -> str:

@@ -28,7 +28,14 @@ from bench.requirements import limit_si
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.bus import fault_windows
-from bench.scenario.oracles.common import not_judged, obj, result
+from bench.scenario.oracles.common import (
+    MOVING_STATES,
+    in_windows,
+    not_judged,
+    obj,
+    result,
+    states_at,
+)
 from bench.scenario.record import SIDES, BoolArray, FloatArray, RunRecord
 
 #: control cycles before a telemetry frame whose setpoints and positions the firmware may use
@@ -40,17 +47,16 @@ FORCE_WINDOW_REALTIME_S = 0.06
 #: a Controller_State cycle and a little: how late the bench may hear of a state change
 STATE_LAG_S = 0.03
 STATE_LAG_REALTIME_S = 0.1
-#: a session's motion (the peak force counts these forces at least)
+#: a session's motion (the peak force counts these forces at least); the tracking errors are
+#: judged while the drives follow setpoints, MOVING_STATES (in fault or idle the setpoints are
+#: gone and a firmware may report 0)
 SESSION = (State.RUNNING, State.STOPPING)
-#: the drives follow setpoints: the tracking errors are judged (in fault or idle the setpoints
-#: are gone and a firmware may report 0)
-FOLLOWING = (State.SETUP, State.RUNNING, State.STOPPING)
 
 
 def _band(
-    t_k: float, t_sp: FloatArray, sp: FloatArray, t_s: FloatArray, pos: FloatArray, back: int
+    t_k: float, t_sp: FloatArray, sp: FloatArray, t_s: FloatArray, pos: FloatArray
 ) -> tuple[float, float]:
-    """(lo, hi) of |setpoint - position| for each of the last ``back`` + 1 cycles' setpoint
+    """(lo, hi) of |setpoint - position| for each of the last CYCLES_BACK + 1 cycles' setpoint
     with the drive position of its own cycle or of the cycle before (what a firmware has when
     it sends: its latest setpoint, the latest status it received)."""
     a = int(np.searchsorted(t_sp, t_k, side="right")) - 1
@@ -59,7 +65,7 @@ def _band(
         return 0.0, 0.0  # no setpoint yet: nothing to track
     err = [
         abs(float(sp[a - d]) - float(pos[j]))
-        for d in range(back + 1)
+        for d in range(CYCLES_BACK + 1)
         if a - d >= 0
         for j in (b - d, b - d - 1)
         if j >= 0
@@ -84,17 +90,15 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
         return [not_judged(check, "telemetry.tracking: not judged on the wall clock (when the "
                            "firmware read its setpoints and drive positions is not known there)",
                            unit, name)]  # fmt: skip
-    back = CYCLES_BACK
     t_tel = tel[:, 0]
     following = (
-        _moving(record, t_tel - STATE_LAG_S, FOLLOWING)
-        & _moving(record, t_tel, FOLLOWING)
-        & _moving(record, t_tel + STATE_LAG_S, FOLLOWING)
+        _in_states(record, t_tel - STATE_LAG_S, MOVING_STATES)
+        & _in_states(record, t_tel, MOVING_STATES)
+        & _in_states(record, t_tel + STATE_LAG_S, MOVING_STATES)
     )
     # while a fault is injected the firmware's view of a drive may rightly be stale (its
     # status frames lost or corrupted): nothing to compare with
-    for a, b in fault_windows(record):
-        following &= (t_tel < a) | (t_tel > b)
+    following &= ~in_windows(t_tel, fault_windows(record))
     worst, worst_at, worst_what = 0.0, None, ""
     judged = 0
     for col, side in enumerate(SIDES, start=1):
@@ -108,9 +112,7 @@ def tracking(record: RunRecord, check: Check) -> list[CheckResult]:
             lo = hi = 0.0
             for j, cmd in enumerate(axes):
                 assert cmd is not None
-                a_lo, a_hi = _band(
-                    float(t_k), cmd.t_s, cmd.position, record.t_s, s.axis_pos[:, j], back
-                )
+                a_lo, a_hi = _band(float(t_k), cmd.t_s, cmd.position, record.t_s, s.axis_pos[:, j])
                 lo, hi = max(lo, a_lo), max(hi, a_hi)
             judged += 1
             off = max(lo - float(rep), float(rep) - hi, 0.0)
@@ -140,14 +142,9 @@ def _verdict(
     return result(check, worst, allowed, unit, passed, msg, t_s=at, name=name, requirements=(rid,))
 
 
-def _moving(record: RunRecord, t: FloatArray, states: tuple[State, ...] = SESSION) -> BoolArray:
+def _in_states(record: RunRecord, t: FloatArray, states: tuple[State, ...]) -> BoolArray:
     """Whether the controller's last Controller_State at each of ``t`` is one of ``states``."""
-    tl = record.timeline
-    if not len(tl):
-        return np.zeros(len(t), dtype=bool)
-    at = np.searchsorted(tl.t_s, t, side="right") - 1
-    state = np.where(at >= 0, tl.state[np.clip(at, 0, None)], -1)
-    return np.asarray(np.isin(state, [int(s) for s in states]), dtype=bool)
+    return np.asarray(np.isin(states_at(record, t), [int(s) for s in states]), dtype=bool)
 
 
 def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
@@ -167,7 +164,7 @@ def peak_force(record: RunRecord, check: Check) -> list[CheckResult]:
     # in motion: the controller said so at the sample and at its next Controller_State (a state
     # it left, say for estop_latched, it may have left a frame before the bench heard of it)
     lag = STATE_LAG_REALTIME_S if realtime else STATE_LAG_S
-    moving = _moving(record, t) & _moving(record, t + lag)
+    moving = _in_states(record, t, SESSION) & _in_states(record, t + lag, SESSION)
     win = FORCE_WINDOW_REALTIME_S if realtime else FORCE_WINDOW_S
     # a force the sensors must have reported: held over a force cycle of samples (a spike
     # between two force frames is in the record but in no frame)
