@@ -381,6 +381,7 @@ class ScenarioRun:
         load_ns = 1_000_000_000
         plant = rig.plant
         setup_axes = [f"setup.{a}" for a in SETUP_AXES]
+        handle_axes = {side: [f"{side}.{a}" for a in HANDLE_AXES] for side in SIDES}
         # a hard stop past the scenario's own bound (the steps check it between steps; boot
         # counts inside it): no step may run the bench on without end
         cap_s = self.s.timeout_s + BOOT_S + 1.0
@@ -396,7 +397,7 @@ class ScenarioRun:
             for side in SIDES:
                 arm = gt.arms[side]
                 f = plant.force(side)
-                readings = [plant.read(f"{side}.{a}") for a in HANDLE_AXES]
+                readings = [plant.read(axis) for axis in handle_axes[side]]
                 enabled = all(r.powered for r in readings)
                 sides[side] = SideSample.from_truth(
                     arm,
