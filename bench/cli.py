@@ -89,17 +89,17 @@ def _positive_s(text: str) -> float:
 
 
 def _check_bus_spec(spec: str | None) -> None:
-    from bench.canbus.bus import spec_problem
+    from bench.canbus.bus import parse_spec, spec_problem
 
     if spec is not None:
         problem = spec_problem(spec)
         if problem:
             raise InputError(f"--bus: {problem}")
-        iface, _, channel = spec.strip().partition(":")
-        channel = channel.partition("@")[0]
-        if iface == "socketcan" and not os.path.exists(f"/sys/class/net/{channel or 'vcan0'}"):
+        s = parse_spec(spec)
+        channel = s.channel or "vcan0"
+        if s.interface == "socketcan" and not os.path.exists(f"/sys/class/net/{channel}"):
             raise InputError(
-                f"--bus {spec}: no network interface '{channel or 'vcan0'}' on this machine "
+                f"--bus {spec}: no network interface '{channel}' on this machine "
                 "(bench vcan-up brings up vcan0)"
             )
 
