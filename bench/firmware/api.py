@@ -112,14 +112,21 @@ class FirmwareContext:
 FirmwareFactory = Callable[[FirmwareContext], Firmware]
 
 
-def run_on_wall_clock(fw: Firmware, clock: BenchClock, duration_s: float | None = None) -> int:
+def run_on_wall_clock(
+    fw: Firmware,
+    clock: BenchClock,
+    duration_s: float | None = None,
+    on_late: Callable[[float, float], None] | None = None,
+) -> int:
     """Step a lockstep firmware once per period on the wall clock (``bench firmware``).
 
     Bench time follows the schedule (period multiples, as a lockstep step expects); a step
     late by less than a period runs at once and the schedule does not drift. After a longer
     stall (the host or the bus blocked) the missed cycles are skipped, as a real controller's
     timer would: replaying them back to back would flood the bus with setpoints at several
-    times their cycle. Returns the number of steps; raises FirmwareDied when the firmware dies,
+    times their cycle. ``on_late(t_s, late_s)`` is called for a step that starts more than
+    half a period after its time (the host did not run this process in time: its frames go out
+    that late). Returns the number of steps; raises FirmwareDied when the firmware dies,
     KeyboardInterrupt on Ctrl-C.
     """
     import time
@@ -138,6 +145,9 @@ def run_on_wall_clock(fw: Firmware, clock: BenchClock, duration_s: float | None 
         lag = start + i * fw.period_s - time.monotonic()
         if lag > 0:
             time.sleep(lag)
-        elif -lag >= fw.period_s:  # a stall: go on from the cycle that is due now
+            lag = start + i * fw.period_s - time.monotonic()  # a sleep may end late too
+        if on_late is not None and -lag > fw.period_s / 2:
+            on_late((base_ns + i * period_ns) / 1e9, -lag)
+        if -lag >= fw.period_s:  # a stall: go on from the cycle that is due now
             i += int(-lag / fw.period_s)
     return steps

@@ -479,6 +479,8 @@ class ScenarioRun:
                 f"firmware boot: no Controller_State out of boot within {timeout_s:g} s "
                 f"(controller state {self.state_name()})"
             ) from None
+        if not rig.firmware.lockstep:
+            self._carry_over_reply(rig)
         st = self.state()
         if st in ok:
             return
@@ -506,6 +508,33 @@ class ScenarioRun:
             except BenchTimeout:
                 continue
 
+    def _carry_over_reply(self, rig: BenchRig) -> None:
+        """A firmware that ran before this record repeats its last answer on the reply's cycle
+        (a Controller_CommandReply naming, say, the RESET that ended the last scenario). That
+        frame answers nothing here: it is waited for (up to 1.5 reply cycles) before the
+        console sends a command, and taken out of the record's answers, so that neither a
+        command of this record nor a reply naming no command of it is judged by it."""
+        cycles = [
+            c for m in rig.binding.messages("controller.reply")
+            if (c := rig.binding.codec.spec(m).cycle_s)
+        ]  # fmt: skip
+        if cycles:
+            with contextlib.suppress(BenchTimeout):  # an absent reply: cycle_times reports it
+                rig.run_until(
+                    lambda: self.console.view.reply_t is not None,
+                    1.5 * max(cycles),
+                    "the firmware's last command reply",
+                )
+        for r in self.builder.carry_over_replies():
+            if r.command:
+                log.info(
+                    "the firmware repeats its last answer from before this run (%s, sequence "
+                    "%d at t=%.3f s): not an answer to a command of this run",
+                    self.command_name(r.command),
+                    r.sequence,
+                    r.t_s,
+                )
+
     # ------------------------------------------------------------------------------ for steps
     def state(self) -> State | None:
         """The controller's state from its last Controller_State that passed E2E (None: none)."""
@@ -524,6 +553,10 @@ class ScenarioRun:
     @staticmethod
     def fault_name(code: int) -> str:
         return FaultCode(code).name.lower() if code in FaultCode._value2member_map_ else str(code)
+
+    @staticmethod
+    def command_name(code: int) -> str:
+        return Command(code).name.lower() if code in Command._value2member_map_ else str(code)
 
     @staticmethod
     def reject_name(code: int) -> str:

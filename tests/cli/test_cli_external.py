@@ -21,6 +21,23 @@ SCENARIO = Path(__file__).parents[1] / "scenario" / "runs" / "external_sync.yaml
 #: says nothing about the firmware; it is run again, up to this many times in all
 ATTEMPTS = 3
 HOST_BUSY = "behind the wall clock"
+#: the firmware process's own word that the host ran one of its cycles late (`bench firmware`)
+FIRMWARE_LATE = "firmware: late:"
+#: checks a cycle the firmware process ran late fails without a fault of the firmware's
+CYCLE_TIMING = {"cycle_times"}
+
+
+def _late_firmware_only(doc: dict[str, Any], fw_out: str) -> list[str]:
+    """The scenarios that failed on a message's cycle alone while the firmware process said
+    the host ran it late: a Python process on this shared host, not the firmware's logic."""
+    if FIRMWARE_LATE not in fw_out:
+        return []
+    out = []
+    for s in doc["scenarios"]:
+        failed = {c["name"] for c in s["checks"] if not c["passed"]}
+        if not s["passed"] and not s.get("error") and failed and failed <= CYCLE_TIMING:
+            out.append(s["name"])
+    return out
 
 
 def run_external(
@@ -43,9 +60,14 @@ def run_external(
             )  # fmt: skip
         doc = json.loads((out / "report.json").read_text())
         busy = [s["name"] for s in doc["scenarios"] if HOST_BUSY in (s.get("error") or "")]
-        if not busy:
+        late = _late_firmware_only(doc, firmware.output)
+        if not busy and not late:
             return run, doc, firmware.output
-        print(f"attempt {attempt}: the host was too busy for {', '.join(busy)}")
+        if busy:
+            print(f"attempt {attempt}: the host was too busy for {', '.join(busy)}")
+        if late:
+            print(f"attempt {attempt}: the host ran the firmware process late in "
+                  f"{', '.join(late)}")  # fmt: skip
     return run, doc, firmware.output
 
 
@@ -98,3 +120,47 @@ def test_a_firmware_that_goes_silent_is_named_within_half_a_second(tmp_path: Pat
     assert "the firmware went silent: no Controller_Heartbeat for 0.5" in alive["message"]
     assert scenario["sim_time_s"] < 15  # noticed, not waited out
     assert list(tmp_path.glob("*.log")), "the CAN log is kept"
+
+
+#: two scenarios for one long-running firmware: the first ends on an answered SETUP, the
+#: second's only command comes after the firmware has repeated that answer on its 100 ms cycle
+CARRIED = {
+    "a_setup": """name: a_setup
+description: SETUP answered; the firmware keeps repeating that answer.
+skip_conformance: [cycle_times, bus_load, setpoint_limits, tracking, reported_phase]
+steps:
+  - hmi: {command: setup}
+  - wait: {until: ready, timeout_s: 30}
+checks:
+  - final_state: {state: ready, fault: none}
+""",
+    "b_stop": """name: b_stop
+description: A STOP (refused in idle) after the firmware repeated its last answer of the run before.
+skip_conformance: [cycle_times, bus_load, setpoint_limits, tracking, reported_phase]
+steps:
+  - wait: {for_s: 0.3}
+  - hmi: {command: stop}
+  - wait: {for_s: 0.3}
+checks:
+  - final_state: {state: idle, fault: none}
+""",
+}
+
+
+@pytest.mark.realtime
+def test_the_answer_a_firmware_repeats_from_the_run_before_answers_nothing_here(
+    tmp_path: Path,
+) -> None:
+    """Controller_CommandReply is cyclic: a firmware that answered SETUP in one run repeats
+    that answer at the start of the next. It is not taken for an answer of the second run (a
+    reply naming a command it did not send), and the second run's own command is answered."""
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    for name, text in CARRIED.items():
+        (lib / f"{name}.yaml").write_text(text)
+    run, report, fw_out = run_external([str(lib)], tmp_path / "r")
+    by_name = {s["name"]: s for s in report["scenarios"]}
+    replies = next(c for c in by_name["b_stop"]["checks"] if c["name"] == "command_replies")
+    assert replies["passed"], replies["message"]
+    assert "1 command(s) answered" in replies["message"], replies["message"]
+    assert run.returncode == 0, run.stdout[-2000:] + fw_out[-2000:]

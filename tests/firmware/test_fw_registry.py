@@ -140,8 +140,16 @@ def test_a_stalled_wall_clock_firmware_skips_the_cycles_it_missed() -> None:
 
     clock = BenchClock()
     fw = Stalls(clock)
-    steps = run_on_wall_clock(fw, clock, duration_s=0.2)  # type: ignore[arg-type]
+    late: list[tuple[float, float]] = []
+    steps = run_on_wall_clock(
+        fw,
+        clock,
+        duration_s=0.2,
+        on_late=lambda t, s: late.append((t, s)),  # type: ignore[arg-type]
+    )
     assert steps == len(fw.times)
+    # the stall is told: the step due at 5 ms ran about 95 ms late (its frames went out so late)
+    assert late and late[0][0] == pytest.approx(0.005) and 0.09 < late[0][1] < 0.2, late
     assert steps < 30, f"{steps} steps for 0.2 s of 5 ms cycles: the missed ones were replayed"
     assert fw.times[1] >= 0.1, f"the step after the stall is at {fw.times[1]} s, not the due one"
     bursts = sum(1 for a, b in zip(fw.wall[1:], fw.wall[2:], strict=False) if b - a < 0.001)

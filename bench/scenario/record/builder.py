@@ -276,6 +276,14 @@ class RecordBuilder:
         seq = self._replies[-1].sequence + 1 if self._replies else 1
         self._replies.append(Reply(float(t_s), int(command), False, int(reason), seq))
 
+    def carry_over_replies(self) -> tuple[Reply, ...]:
+        """Take the replies recorded so far out of the answers and return them: before the
+        console's first command they are a long-running firmware's last answer from before
+        this record, repeated on the reply's cycle (its CAN frames stay in the log). The last
+        one stays the reference a new answer differs from."""
+        gone, self._replies = tuple(self._replies), []
+        return gone
+
     def reply(self, t_s: float, command: int, accepted: bool, reason: int, sequence: int) -> None:
         self._replies.append(
             Reply(float(t_s), int(command), bool(accepted), int(reason), int(sequence))
