@@ -615,6 +615,24 @@ requirements:
       bench samples the sensors' noisy readings at its own times, the firmware's frames carry
       others); 2 N is ten times the sensors' 0.2 N noise, far below the forces a wrong peak
       misses (a session's own 15 N, an earlier session's 300 N)
+  - id: REQ-PROT-011
+    title: Mean cycle times
+    statement: >-
+      Over a run, the mean of a cyclic message's regular intervals (those within REQ-PROT-002's
+      tolerance of its cycle) is its GenMsgCycleTime within the limit (CyclicAndOnChange messages:
+      not longer than it). A cycle counted one control period long (105 ms for 100 ms) keeps every
+      interval inside REQ-PROT-002's jitter tolerance and is still a timer fault.
+    quantity: worst deviation of a message's mean regular interval from its cycle time
+    kind: max
+    limit: 0.1
+    unit: "%"
+    source: "[dbc] GenMsgCycleTime; [design] a controller's timer runs off a crystal (100 ppm)"
+    noise_floor: >-
+      reference and the example C firmware on the virtual clock: 0 %; on the wall clock the
+      bench's stamping jitter, allowed for each run of consecutive intervals
+    margin: >-
+      ten times a crystal's 100 ppm; one 5 ms control period too many is 5 % of a 100 ms cycle
+      and 0.5 % of ProtocolVersion's 1 s, five times the limit
   - id: REQ-PROT-006
     title: Controller states and modes are the DBC's
     statement: >-

@@ -404,6 +404,18 @@ class SlowStateCycle(ReferenceController):
         ]
 
 
+class HeartbeatDividerOffByOne(ReferenceController):
+    """Counts Controller_Heartbeat's 100 ms in 21 control periods, not 20 (105 ms): every
+    interval is inside the cycle's 10 % jitter tolerance, the timer is still wrong."""
+
+    def __init__(self, port: CanPort, device: Device | None = None) -> None:
+        super().__init__(port, device)
+        extra = self._cycle_ns  # one control period
+        self._cyclic = [
+            (n, v, c + extra if n == "Controller_Heartbeat" else c) for n, v, c in self._cyclic
+        ]
+
+
 # ------------------------------------------------------------------------------------------
 # more deadlines, one mode or one side only, command handling
 
@@ -635,6 +647,7 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "wrong_phase": WrongPhase,
     "counter_skip": CounterSkip,
     "slow_state_cycle": SlowStateCycle,
+    "heartbeat_divider_off_by_one": HeartbeatDividerOffByOne,
     # more
     "slow_reply": SlowReply,
     "right_drive_fault_ignored": RightDriveFaultIgnored,

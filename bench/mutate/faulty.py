@@ -90,6 +90,7 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "wrong_phase": ("scenarios/passive_sync.yaml", "reported_phase"),
     "counter_skip": ("scenarios/passive_sync.yaml", "conformance"),
     "slow_state_cycle": ("scenarios/passive_sync.yaml", "cycle_times"),
+    "heartbeat_divider_off_by_one": ("scenarios/passive_sync.yaml", "cycle_means"),
     "slow_reply": ("scenarios/start_refusals.yaml", "command_replies"),
     "right_drive_fault_ignored": ("scenarios/safety/drive_fault_sync.yaml", "reaction.drive_fault"),
     "no_force_cap_in_active": ("scenarios/safety/force_cap_active.yaml", "reaction.force_cap"),

@@ -99,6 +99,7 @@ CASES = [
     ("wrong_phase", SYNC, "reported_phase", "Phase"),
     ("counter_skip", SYNC, "conformance", "counter"),
     ("slow_state_cycle", SYNC, "cycle_times", "Controller_State"),
+    ("heartbeat_divider_off_by_one", SYNC, "cycle_means", "Controller_Heartbeat 105.000 ms"),
     ("reset_keeps_fault", "scenarios/estop_during_motion.yaml", "state_machine", "idle with fault"),
     ("force_cap_per_axis", "scenarios/force_cap_diagonal.yaml", "reaction.force_cap",
      "after the force cap"),
@@ -117,6 +118,7 @@ IN_CI = {
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
     "right_side_lags", "approach_stop_stalls", "peak_force_not_reset",
+    "heartbeat_divider_off_by_one",
 }  # fmt: skip
 
 

@@ -243,6 +243,56 @@ def test_cycle_times_too_slow(sync: RunRecord) -> None:
     assert_fails(r, "LeftHandleX_Setpoint", "6.00 ms", "+20.0%", "limit +/-10%")
 
 
+def test_cycle_means_fail_a_timer_one_control_period_long(sync: RunRecord) -> None:
+    """105 ms for a 100 ms heartbeat: every interval within cycle_times' 10 %, the mean not."""
+    assert judge(sync, "cycle_means").passed
+    rec, _ = crawl_record()
+    rec.frames = all_frames(rec, float(rec.t_s[-1]), slow={"Controller_Heartbeat": 0.105})
+    assert judge(rec, "cycle_times").passed
+    r = judge(rec, "cycle_means")
+    assert_fails(r, "worst Controller_Heartbeat", "105.000 ms vs its 100 ms cycle", "+5.000%",
+                 "limit +/-0.1%")  # fmt: skip
+    # a timer 0.05 % fast (a crystal's 500 ppm) is inside the limit; 0.2 % is not
+    rec.frames = all_frames(rec, float(rec.t_s[-1]), slow={"Controller_Heartbeat": 0.09995})
+    assert judge(rec, "cycle_means").passed
+    rec.frames = all_frames(rec, float(rec.t_s[-1]), slow={"Controller_Heartbeat": 0.0998})
+    assert_fails(judge(rec, "cycle_means"), "Controller_Heartbeat 99.800 ms (-0.20%)")
+
+
+def test_cycle_means_of_an_on_change_message_leave_out_the_changes() -> None:
+    """Controller_CommandReply also goes out at once on a command: those frames split intervals
+    (not regular, not in the mean), and a mean shorter than the cycle is no fault."""
+    rec, _ = crawl_record()
+    name = "Controller_CommandReply"
+    assert rec.send_type.get(name) == "CyclicAndOnChange", rec.send_type.get(name)
+    rec.frames = all_frames(rec, float(rec.t_s[-1]))
+    t = rec.frames[name]
+    rec.frames[name] = np.sort(np.r_[t, t[5:40:7] + 0.03])  # a command answered 30 ms after
+    assert judge(rec, "cycle_times").passed and judge(rec, "cycle_means").passed
+    rec.frames[name] = np.arange(0.0, float(rec.t_s[-1]), 0.1 * 1.05) + 1e-4
+    assert_fails(judge(rec, "cycle_means"), "Controller_CommandReply 105.000 ms (+5.00%)")
+
+
+def test_cycle_means_on_the_wall_clock_allow_the_stamping_once_per_run(sync: RunRecord) -> None:
+    """On the wall clock each frame may be off the firmware's schedule (its host, the bench's
+    stamps); a mean over a run of consecutive intervals is its span, so that counts once per
+    run, not per interval: a late frame passes, a heartbeat timer 5 % long still fails."""
+    import copy
+
+    rec = copy.deepcopy(sync)
+    rec.clock = "realtime"
+    rec.lag_t_s = np.arange(1, 201) * 0.01
+    rec.lag_s = np.full(200, 0.002)  # 5 ms allowed per interval (2 x 2 ms + the 1 ms poll)
+    t = rec.frames["Controller_State"].copy()
+    t[len(t) // 2] += 0.004  # one frame stamped 4 ms late: two intervals 20 % off, span intact
+    rec.frames["Controller_State"] = t
+    r = judge(rec, "cycle_means")
+    assert r.passed, r.message
+    assert "a run of consecutive intervals may end 10% of a cycle" in r.message
+    rec.frames = all_frames(rec, float(rec.t_s[-1]), slow={"Controller_Heartbeat": 0.105})
+    assert_fails(judge(rec, "cycle_means"), "Controller_Heartbeat 105.000 ms (+5.00%)")
+
+
 def test_cycle_times_ignore_a_silence_window_and_miss_a_controller_message() -> None:
     rec, _ = crawl_record()
     f = rec.frames["LeftHandleX_Status"]

@@ -4,6 +4,8 @@
   counter, CRC or range check, outside the windows of injected faults;
 - ``e2e``: every injected end-to-end fault is caught (by the controller, or by the bench side);
 - ``cycle_times`` (REQ-PROT-002, REQ-PROT-005): every cyclic message within its DBC cycle time;
+- ``cycle_means`` (REQ-PROT-011): and its mean interval is that cycle time (no timer off by a
+  control period);
 - ``command_replies`` (REQ-PROT-004): every console command answered, naming it, in time;
 - ``bus_load`` (REQ-PROT-007).
 """
@@ -16,6 +18,7 @@ import numpy as np
 
 from bench.protocol import Command, FaultCode, NodeState, State
 from bench.report.results import CheckResult
+from bench.requirements import requirement
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import (
@@ -34,6 +37,8 @@ from bench.scenario.record import (
     HEARTBEAT_LOSS_START,
     HMI_COMMAND,
     Event,
+    FloatArray,
+    IntArray,
     RunRecord,
 )
 
@@ -206,6 +211,33 @@ def _fault(code: int) -> str:
     return FaultCode(code).name.lower() if code in FaultCode._value2member_map_ else f"code {code}"
 
 
+#: one cyclic message's judged intervals: name, cycle (s), start times, lengths, and their
+#: indices among all its intervals (consecutive indices share a frame)
+Intervals = tuple[str, float, FloatArray, FloatArray, IntArray]
+
+
+def _cyclic_intervals(record: RunRecord) -> tuple[list[Intervals], list[str]]:
+    """The intervals cycle_times and cycle_means judge, per cyclic message, less those ignored
+    (starting in the first CYCLE_IGNORE_START_S; overlapping a fault window of the message
+    widened by two cycles); and the controller's cyclic messages never received twice."""
+    t0 = float(record.t_s[0]) if len(record.t_s) else 0.0
+    out: list[Intervals] = []
+    missing: list[str] = []
+    for name, cycle in sorted(record.cycle_s.items()):
+        times = record.frames.get(name)
+        if times is None or len(times) < 2:
+            if record.senders.get(name) == CONTROLLER:
+                missing.append(name)
+            continue
+        a, b = times[:-1], times[1:]
+        keep = a >= t0 + CYCLE_IGNORE_START_S
+        for ws, we in fault_windows(record, name):
+            keep &= ~((b >= ws) & (a <= we + 2 * cycle))
+        if keep.any():
+            out.append((name, cycle, a[keep], (b - a)[keep], np.flatnonzero(keep)))
+    return out, missing
+
+
 def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     """Every interval between consecutive frames of a message with a GenMsgCycleTime is within
     +/- the limit of it (CyclicAndOnChange messages: not longer only). Ignored: intervals
@@ -216,26 +248,12 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     if not record.cycle_s:
         return not_judged(check, "cycle_times: the record has no DBC cycle times", "%")
     jitter_s, how = bench_jitter(record)
-    t0 = float(record.t_s[0]) if len(record.t_s) else 0.0
     worst: tuple[float, str, float, float, float] | None = None  # pct, msg, t, dt, cycle
     n_bad = n_total = 0
     bad_msgs: dict[str, int] = {}
-    missing: list[str] = []
     means: dict[str, float] = {}
-    for name, cycle in sorted(record.cycle_s.items()):
-        times = record.frames.get(name)
-        if times is None or len(times) < 2:
-            if record.senders.get(name) == CONTROLLER:
-                missing.append(name)
-            continue
-        a, b = times[:-1], times[1:]
-        dt = b - a
-        keep = a >= t0 + CYCLE_IGNORE_START_S
-        for ws, we in fault_windows(record, name):
-            keep &= ~((b >= ws) & (a <= we + 2 * cycle))
-        if not keep.any():
-            continue
-        dt = dt[keep]
+    judged, missing = _cyclic_intervals(record)
+    for name, cycle, a, dt, _ in judged:
         means[name] = float(dt.mean())
         dev = (dt - cycle) / cycle * 100.0
         if record.send_type.get(name) == "CyclicAndOnChange":
@@ -249,7 +267,7 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
             bad_msgs[name] = int(bad.sum())
         i = int(np.argmax(np.abs(dev)))
         if worst is None or abs(dev[i]) > abs(worst[0]):
-            worst = (float(dev[i]), name, float(a[keep][i]), float(dt[i]), cycle)
+            worst = (float(dev[i]), name, float(a[i]), float(dt[i]), cycle)
     if worst is None and not missing:
         return not_judged(check, "cycle_times: no cyclic message received twice", "%")
     passed = n_bad == 0 and not missing
@@ -274,6 +292,57 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     if jitter_s > 0:
         parts.append(how)
     return result(check, value, tol, "%", passed, "cycle_times: " + "; ".join(parts), t_s=t_at)
+
+
+def cycle_means(record: RunRecord, check: Check) -> CheckResult:
+    """The mean of each cyclic message's regular intervals (those cycle_times passes) is its
+    GenMsgCycleTime within the limit; CyclicAndOnChange messages: not longer (the frames sent
+    on a change split intervals: those are not regular). A timer one control period long
+    (105 ms for 100 ms) passes every interval and fails here. The mean of a run of consecutive
+    intervals is its span over their number, so only its two end frames count: on the virtual
+    clock they are on the firmware's schedule; on the wall clock each may be off it by what
+    one regular interval allows (REQ-PROT-002's share of the cycle and the bench's jitter: a
+    process on a busy host sends late, and a late frame beyond that ends a run), allowed once
+    per run. Value: the worst mean deviation in % of the cycle."""
+    lim = limit(check, "tol_pct", "REQ-PROT-011")
+    tol = requirement("REQ-PROT-002").limit_si
+    if not record.cycle_s:
+        return not_judged(check, "cycle_means: the record has no DBC cycle times", "%")
+    jitter_s, how = bench_jitter(record)
+    judged, _ = _cyclic_intervals(record)
+    worst: tuple[float, float, str, float, int, float] | None = None  # excess, dev, ...
+    bad: list[str] = []
+    for name, cycle, _, dt, idx in judged:
+        regular = np.abs(dt - cycle) / cycle * 100.0 <= tol + jitter_s / cycle * 100.0
+        if not regular.any():
+            continue
+        dt_r, idx_r = dt[regular], idx[regular]
+        runs = 1 + int(np.count_nonzero(np.diff(idx_r) != 1))
+        mean = float(dt_r.mean())
+        dev = (mean - cycle) / cycle * 100.0
+        on_change = record.send_type.get(name) == "CyclicAndOnChange"
+        ends = 2 * (tol / 100.0 * cycle + jitter_s) if jitter_s > 0 else 0.0
+        allow = lim + 100.0 * runs * ends / float(dt_r.sum())
+        off = max(dev, 0.0) if on_change else abs(dev)
+        if off > allow:
+            bad.append(f"{name} {mean * 1e3:.3f} ms ({dev:+.2f}%)")
+        if worst is None or off - allow > worst[0]:
+            worst = (off - allow, dev, name, mean, int(dt_r.size), cycle)
+    if worst is None:
+        return not_judged(check, "cycle_means: no cyclic message received twice", "%")
+    _, dev, name, mean, n, cycle = worst
+    text = (
+        f"worst {name}: mean of {n} regular intervals {mean * 1e3:.3f} ms vs its "
+        f"{cycle * 1e3:g} ms cycle ({dev:+.3f}%, limit +/-{lim:g}%)"
+    )
+    if bad:
+        text += f"; off their cycle: {', '.join(bad)}"
+    if jitter_s > 0:
+        text += (
+            f"; {how}; a run of consecutive intervals may end {tol:g}% of a cycle and that "
+            "off the firmware's schedule at each end"
+        )
+    return result(check, round(abs(dev), 6), lim, "%", not bad, "cycle_means: " + text)
 
 
 #: on the wall clock: the quantile of the bench's own send jitter it allows for, and the
@@ -473,6 +542,14 @@ register(
         "REQ-PROT-002",
         "tol_pct",
         also=("REQ-PROT-005",),
+        implicit=True,
+    ),
+    CheckKind.limited(
+        "cycle_means",
+        obj("REQ-PROT-011: each cyclic message's mean interval is its cycle", tol_pct=_POS),
+        cycle_means,
+        "REQ-PROT-011",
+        "tol_pct",
         implicit=True,
     ),
     CheckKind.limited(
