@@ -351,6 +351,20 @@ requirements:
     unit: refusals
     source: "[dbc] Controller_CommandReply.Reason"
 
+  - id: REQ-MOT-008
+    title: Commands out of their state are refused
+    statement: >-
+      A command the controller's state does not take is refused and changes nothing: in fault and
+      estop_latched every command but RESET with fault_active (RESET while the e-stop is pressed
+      with estop_pressed, REQ-SAFE-002); in any other state with not_in_this_state (START in idle
+      with not_set_up, REQ-MOT-007). Idle takes SETUP; setup STOP; ready START and SETUP;
+      running STOP; fault and estop_latched RESET.
+    quantity: refusals with the expected reason
+    kind: min
+    limit: 1
+    unit: refusals
+    source: "[dbc] Controller_CommandReply.Reason; [design] the session state machine"
+
   # -- setup ---------------------------------------------------------------------------------------
   - id: REQ-SET-001
     title: Setup reaches its targets

@@ -428,18 +428,35 @@ class SlowReply(ReferenceController):
         self._reply_due = False
 
 
-class RightDriveFaultIgnored(ReferenceController):
-    """Checks only the left drives for FAULT."""
+class _DriveFaultsIgnored(ReferenceController):
+    """Takes a drive in FAULT that ``_ignored`` picks for one enabled."""
+
+    def _ignored(self, axis: str) -> bool:
+        return False
 
     def _monitor(self, now: float) -> None:
         saved = {}
         for axis, d in self.drives.items():
-            if axis.startswith("right") and d.state == DriveState.FAULT:
+            if self._ignored(axis) and d.state == DriveState.FAULT:
                 saved[axis] = d.state
                 d.state = int(DriveState.OPERATION_ENABLED)
         super()._monitor(now)
         for axis, state in saved.items():
             self.drives[axis].state = state
+
+
+class RightDriveFaultIgnored(_DriveFaultsIgnored):
+    """Checks only the left drives for FAULT."""
+
+    def _ignored(self, axis: str) -> bool:
+        return axis.startswith("right")
+
+
+class PhiDriveFaultIgnored(_DriveFaultsIgnored):
+    """Checks the X and Z drives for FAULT, not the wrist (phi) drives: the crawl's IK axes only."""
+
+    def _ignored(self, axis: str) -> bool:
+        return axis.endswith("phi")
 
 
 class NoForceCapInActive(ReferenceController):
@@ -570,6 +587,15 @@ class StopIgnoredInSetup(ReferenceController):
         super()._command(raw)
 
 
+class ResetWhileRunning(ReferenceController):
+    """Takes RESET while a session runs: the session ends at once in idle, not refused."""
+
+    def _command(self, raw: int) -> None:
+        if raw == Command.RESET and self.sm.state is State.RUNNING:
+            self.sm.state = State.FAULT  # where the state machine takes RESET
+        super()._command(raw)
+
+
 class ResetKeepsFault(ReferenceController):
     """After RESET reports idle but keeps the old fault code."""
 
@@ -651,6 +677,7 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     # more
     "slow_reply": SlowReply,
     "right_drive_fault_ignored": RightDriveFaultIgnored,
+    "phi_drive_fault_ignored": PhiDriveFaultIgnored,
     "no_force_cap_in_active": NoForceCapInActive,
     "hmi_watchdog_sync_only": HmiWatchdogSyncOnly,
     "reset_while_pressed": ResetWhilePressed,
@@ -664,6 +691,7 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "resistance_inverted": ResistanceInverted,
     "stop_ignored_in_setup": StopIgnoredInSetup,
     "reset_keeps_fault": ResetKeepsFault,
+    "reset_while_running": ResetWhileRunning,
     "ready_early": ReadyEarly,
 }
 

@@ -93,6 +93,10 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "heartbeat_divider_off_by_one": ("scenarios/passive_sync.yaml", "cycle_means"),
     "slow_reply": ("scenarios/start_refusals.yaml", "command_replies"),
     "right_drive_fault_ignored": ("scenarios/safety/drive_fault_sync.yaml", "reaction.drive_fault"),
+    "phi_drive_fault_ignored": (
+        "scenarios/safety/drive_fault_alternating.yaml",
+        "reaction.drive_fault",
+    ),
     "no_force_cap_in_active": ("scenarios/safety/force_cap_active.yaml", "reaction.force_cap"),
     "hmi_watchdog_sync_only": (
         "scenarios/safety/hmi_heartbeat_alternating.yaml",
@@ -109,6 +113,7 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "resistance_inverted": ("scenarios/active_resistance.yaml", "active"),
     "stop_ignored_in_setup": ("scenarios/start_refusals.yaml", "expect"),
     "reset_keeps_fault": ("scenarios/estop_during_motion.yaml", "state_machine"),
+    "reset_while_running": ("scenarios/command_refusals.yaml", "expect"),
     "force_cap_per_axis": ("scenarios/force_cap_diagonal.yaml", "reaction.force_cap"),
     "approach_stop_stalls": ("scenarios/approach_stop.yaml", "setpoint_limits"),
     "telemetry_sides_swapped": ("scenarios/passive_alternating.yaml", "telemetry"),

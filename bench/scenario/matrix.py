@@ -3,8 +3,9 @@
 Every safety event (e-stop, heartbeat loss of the HMI and of each node kind, a drive fault on each
 side, the force cap on each side, an end-to-end fault and a missing drive status on each side)
 is injected in every motion mode (passive synchronous and alternating, lateral bend, active), so
-a firmware that reacts in one mode or on one side only fails. The files are written, not typed,
-so they stay alike; ``scenarios/safety/`` is their home.
+a firmware that reacts in one mode or on one side only fails; the silenced nodes, faulted drives
+and dropped status messages spread over the modes, so that each of them is injected somewhere.
+The files are written, not typed, so they stay alike; ``scenarios/safety/`` is their home.
 
     python -m bench.scenario.matrix           # rewrite scenarios/safety/*.yaml
     python -m bench.scenario.matrix --check   # exit 1 when a file differs from its template
@@ -31,8 +32,19 @@ MODES: dict[str, tuple[list[str], str, float]] = {
                3.0),
 }  # fmt: skip
 
-#: event -> (title, what it proves, parametrize lines, inject lines, expect lines, checks)
-EVENTS: dict[str, tuple[str, str, list[str], list[str], list[str], list[str]]] = {
+
+def per_mode(key: str, values: dict[str, str]) -> dict[str, list[str]]:
+    """A parametrisation whose values differ by mode: spread over the four modes, every node,
+    drive or status message is silenced, faulted or dropped somewhere (a firmware that watches
+    only the X and Z drives, or only the right force sensor, fails), and every mode still has
+    one of each side."""
+    return {m: ["parametrize:", f"  {key}: [{v}]"] for m, v in values.items()}
+
+
+#: event -> (title, what it proves, parametrize lines (or per mode), inject lines, expect lines,
+#: checks)
+EVENTS: dict[str, tuple[str, str, list[str] | dict[str, list[str]], list[str], list[str],
+                        list[str]]] = {
     "estop": (
         "E-stop",
         "the e-stop disables every drive, latches estop_latched and stops the handles; RESET is "
@@ -68,9 +80,16 @@ EVENTS: dict[str, tuple[str, str, list[str], list[str], list[str], list[str]]] =
         "Node heartbeat loss",
         "a silent node of each kind (drive, stepper, setup actuators, force sensor, safety node) "
         "starts a controlled stop in time and ends in fault drive_heartbeat",
-        ["parametrize:",
-         "  node: [LeftHandleZ, RightHandlePhi, TailStepper, SetupActuators, RightForceSensor, "
-         "SafetyNode]"],
+        per_mode("node", {
+            "sync": "LeftHandleZ, RightHandlePhi, TailStepper, SetupActuators, LeftForceSensor, "
+                    "SafetyNode",
+            "alternating": "LeftHandleX, RightHandleZ, TailStepper, SetupActuators, "
+                           "RightForceSensor, SafetyNode",
+            "bend": "LeftHandlePhi, RightHandleX, TailStepper, SetupActuators, LeftForceSensor, "
+                    "SafetyNode",
+            "active": "LeftHandleZ, RightHandlePhi, TailStepper, SetupActuators, "
+                      "RightForceSensor, SafetyNode",
+        }),
         ['  - inject: {heartbeat_loss: "${node}", for_s: 1.0}'],
         ["  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}",
          "  - wait: {until: injections_ended, timeout_s: 2}",
@@ -83,7 +102,12 @@ EVENTS: dict[str, tuple[str, str, list[str], list[str], list[str], list[str]]] =
         "Drive fault",
         "a drive in FAULT on either side disables every drive at once (fault drive_fault); RESET "
         "and SETUP then run a new session",
-        ["parametrize:", "  axis: [left.handle_x, right.handle_z]"],
+        per_mode("axis", {
+            "sync": "left.handle_x, right.handle_z",
+            "alternating": "left.handle_phi, right.handle_x",
+            "bend": "left.handle_x, right.handle_z",
+            "active": "left.handle_z, right.handle_phi",
+        }),
         ['  - inject: {drive_fault: "${axis}"}'],
         ["  - expect: {state: fault, fault: drive_fault, within_ms: 50}",
          "  - wait: {for_s: 0.5}",
@@ -118,7 +142,12 @@ EVENTS: dict[str, tuple[str, str, list[str], list[str], list[str], list[str]]] =
         "Missing drive status",
         "a drive's status frames missing on either side start a controlled stop in time and end "
         "in fault drive_heartbeat",
-        ["parametrize:", "  message: [LeftHandlePhi_Status, RightHandleX_Status]"],
+        per_mode("message", {
+            "sync": "LeftHandlePhi_Status, RightHandleX_Status",
+            "alternating": "LeftHandleZ_Status, RightHandlePhi_Status",
+            "bend": "LeftHandlePhi_Status, RightHandleX_Status",
+            "active": "LeftHandleX_Status, RightHandleZ_Status",
+        }),
         ['  - inject: {bus_fault: {kind: drop, message: "${message}", for_s: 0.3}}'],
         ["  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}",
          "  - wait: {for_s: 1.0}"],
@@ -139,7 +168,8 @@ RESETUP = [
 
 
 def render(event: str, mode: str) -> str:
-    title, proves, params, inject, expect, checks = EVENTS[event]
+    title, proves, by_mode, inject, expect, checks = EVENTS[event]
+    params = by_mode[mode] if isinstance(by_mode, dict) else by_mode
     start, mode_name, before_s = MODES[mode]
     name = f"{event}_{mode}"
     lines = [

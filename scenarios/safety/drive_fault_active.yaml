@@ -5,7 +5,7 @@
 name: drive_fault_active
 description: "Drive fault in active mode: a drive in FAULT on either side disables every drive at once (fault drive_fault); RESET and SETUP then run a new session."
 parametrize:
-  axis: [left.handle_x, right.handle_z]
+  axis: [left.handle_z, right.handle_phi]
 steps:
   - setup: {}
   - hmi: {command: setup}

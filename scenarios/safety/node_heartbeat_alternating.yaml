@@ -5,7 +5,7 @@
 name: node_heartbeat_alternating
 description: "Node heartbeat loss in passive alternating mode: a silent node of each kind (drive, stepper, setup actuators, force sensor, safety node) starts a controlled stop in time and ends in fault drive_heartbeat."
 parametrize:
-  node: [LeftHandleZ, RightHandlePhi, TailStepper, SetupActuators, RightForceSensor, SafetyNode]
+  node: [LeftHandleX, RightHandleZ, TailStepper, SetupActuators, RightForceSensor, SafetyNode]
 steps:
   - setup: {}
   - hmi: {command: setup}

@@ -5,7 +5,7 @@
 name: status_loss_active
 description: "Missing drive status in active mode: a drive's status frames missing on either side start a controlled stop in time and end in fault drive_heartbeat."
 parametrize:
-  message: [LeftHandlePhi_Status, RightHandleX_Status]
+  message: [LeftHandleX_Status, RightHandleZ_Status]
 steps:
   - setup: {}
   - hmi: {command: setup}

@@ -5,7 +5,7 @@
 name: status_loss_alternating
 description: "Missing drive status in passive alternating mode: a drive's status frames missing on either side start a controlled stop in time and end in fault drive_heartbeat."
 parametrize:
-  message: [LeftHandlePhi_Status, RightHandleX_Status]
+  message: [LeftHandleZ_Status, RightHandlePhi_Status]
 steps:
   - setup: {}
   - hmi: {command: setup}

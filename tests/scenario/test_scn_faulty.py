@@ -63,6 +63,8 @@ CASES = [
     ("left_drives_on_fault", RUNS + "short_estop.yaml", "reaction.estop.disable", "commanded off"),
     ("right_drive_fault_ignored", "scenarios/safety/drive_fault_sync.yaml",
      "reaction.drive_fault", "right"),
+    ("phi_drive_fault_ignored", "scenarios/safety/drive_fault_alternating.yaml",
+     "reaction.drive_fault", "left.handle_phi's FAULT status"),
     ("estop_keeps_stepper", "scenarios/safety/estop_bend.yaml", "reaction.estop.disable",
      "stepper"),
     ("estop_unlatches", "scenarios/estop_during_motion.yaml", "state_machine", "no accepted RESET"),
@@ -101,6 +103,8 @@ CASES = [
     ("slow_state_cycle", SYNC, "cycle_times", "Controller_State"),
     ("heartbeat_divider_off_by_one", SYNC, "cycle_means", "Controller_Heartbeat 105.000 ms"),
     ("reset_keeps_fault", "scenarios/estop_during_motion.yaml", "state_machine", "idle with fault"),
+    ("reset_while_running", "scenarios/command_refusals.yaml", "expect",
+     "no refusal seen (expected not_in_this_state)"),
     ("force_cap_per_axis", "scenarios/force_cap_diagonal.yaml", "reaction.force_cap",
      "after the force cap"),
     ("approach_stop_stalls", "scenarios/approach_stop.yaml", "setpoint_limits",
@@ -118,7 +122,7 @@ IN_CI = {
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
     "right_side_lags", "approach_stop_stalls", "peak_force_not_reset",
-    "heartbeat_divider_off_by_one",
+    "heartbeat_divider_off_by_one", "reset_while_running",
 }  # fmt: skip
 
 
