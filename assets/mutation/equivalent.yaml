@@ -64,3 +64,42 @@ equivalent:
     reason: >-
       a side's error starting at -1.0 instead of 0: with a finite setpoint the max is a
       distance (>= 0); with none it stays -1.0 and the codec clips it to the signal's minimum 0
+  - id: reference.py:ReferenceController.__init__:const:41a41f
+    reason: >-
+      bend_t0's initial value: every lateral-bend START sets it before the bend plan that reads
+      it exists (every reader is guarded by self.bend is not None)
+  - id: reference.py:ReferenceController.__init__:const:844d03
+    reason: >-
+      plan_t0's initial value: every session START sets it before the crawl plan that reads it
+      exists (every reader is guarded by self.plan is not None)
+  - id: reference.py:ReferenceController._move_to.motion:const:5241a1
+    reason: >-
+      out[9:12] -> out[9:24] on a list of 12 values: a slice past the end stops at the end, the
+      same three values
+  - id: reference.py:ReferenceController._heartbeat:const:f1d314
+    reason: >-
+      the heartbeat's FaultCode & 0xF -> & 7: the reference never enters fault protocol (8), no
+      code path sets it; its codes 0-7 are unchanged by either mask
+  - id: reference.py:ReferenceController.__init__:del:13959c
+    reason: >-
+      _over_cap only decides whether the over-cap warning is logged; it is written every
+      monitor cycle before the first cycle that reads it (a force above the cap while moving);
+      nothing on the bus changes
+  - id: reference.py:ReferenceController._lost:del:60fc69
+    reason: >-
+      the set only keeps a lost heartbeat's warning to one log line; the mutant logs it every
+      cycle, nothing on the bus changes
+  - id: inputs.py:HmiIn:const:17c857
+    reason: >-
+      speed_percent's default before any Hmi_SessionCommand: the console sends that message
+      cyclically from its first frame, and every frame sets speed_percent (_on_session)
+  - id: reference.py:ReferenceController._drive_command:const:4d471f
+    reason: >-
+      the fault reset of a drive left in FAULT alternates DISABLE_VOLTAGE and FAULT_RESET on
+      cycle % 2; % 4 gives FAULT_RESET three cycles in four, still a rising edge every 20 ms:
+      the drive resets on the first edge, at most 15 ms later, inside the 0.5 s a drive may take
+  - id: reference.py:ReferenceController._active:const:b4c659
+    reason: >-
+      the threshold below which a path tangent counts as zero, 1e-9 -> 2e-9 (m per s of crawl
+      time): a tangent norm inside (1e-9, 2e-9] at a 5 ms sample is a float coincidence the
+      crawl's eq. 4 path does not produce (its speeds are 1e-3 and more, or 0 at a rest)

@@ -53,8 +53,9 @@ PARAMS = {
 }
 
 
-def _run(path: Path, firmware: str, report: Path) -> RunOutput:
-    [scenario] = load_scenario(path)
+def _run(path: Path, firmware: str, report: Path, item: int = 0) -> RunOutput:
+    """Item ``item`` of the file (a parametrised file has several)."""
+    scenario = load_scenario(path)[item]
     return ScenarioRun(scenario, firmware=firmware, report_dir=report).run()
 
 
@@ -136,12 +137,14 @@ def test_a_safety_scenario_passes_against_the_library(
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "name", ["passive_sync", "passive_alternating", "paper_validation", "lateral_bend"]
-)
+    ("name", "item"),
+    [("passive_sync", 0), ("passive_alternating", 0), ("paper_validation", 0),
+     ("lateral_bend", 0), ("lateral_bend", 1)],
+)  # fmt: skip
 def test_a_session_scenario_passes_against_the_library(
-    name: str, example_lib: Path, tmp_path: Path
+    name: str, item: int, example_lib: Path, tmp_path: Path
 ) -> None:
-    out = _run(SCENARIOS / f"{name}.yaml", f"sil:{example_lib}", tmp_path)
+    out = _run(SCENARIOS / f"{name}.yaml", f"sil:{example_lib}", tmp_path, item)
     assert out.result.passed, _failures(out)
 
 

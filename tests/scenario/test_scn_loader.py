@@ -214,10 +214,11 @@ def test_objects_are_typed_frozen_si_and_line_marked() -> None:
 
 
 def test_rotary_axis_positions_are_in_radians() -> None:
-    (s,) = load_scenario(SCENARIOS / "lateral_bend.yaml")
-    bend = next(st for st in s.steps if isinstance(st, ExpectStep) and st.position is not None)
-    assert bend.position is not None and bend.position.axis == "tail.bend"
-    assert bend.position.position == pytest.approx(math.radians(10))
+    left, right = load_scenario(SCENARIOS / "lateral_bend.yaml")  # bend: [10, -10]
+    for s, deg in ((left, 10), (right, -10)):
+        bend = next(st for st in s.steps if isinstance(st, ExpectStep) and st.position is not None)
+        assert bend.position is not None and bend.position.axis == "tail.bend"
+        assert bend.position.position == pytest.approx(math.radians(deg))
     assert bend.position.tol == pytest.approx(math.radians(0.5))
     assert bend.within_s == pytest.approx(10.0)
 
