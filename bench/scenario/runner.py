@@ -42,6 +42,7 @@ from bench.rig import BenchRig, unique_virtual_channel
 from bench.scenario import predict, steps
 from bench.scenario.model import Scenario
 from bench.scenario.oracles import judge
+from bench.scenario.oracles.common import command_name
 from bench.scenario.record import (
     SETUP_AXES,
     Limits,
@@ -530,7 +531,7 @@ class ScenarioRun:
                 log.info(
                     "the firmware repeats its last answer from before this run (%s, sequence "
                     "%d at t=%.3f s): not an answer to a command of this run",
-                    self.command_name(r.command),
+                    command_name(r.command),
                     r.sequence,
                     r.t_s,
                 )
@@ -553,10 +554,6 @@ class ScenarioRun:
     @staticmethod
     def fault_name(code: int) -> str:
         return FaultCode(code).name.lower() if code in FaultCode._value2member_map_ else str(code)
-
-    @staticmethod
-    def command_name(code: int) -> str:
-        return Command(code).name.lower() if code in Command._value2member_map_ else str(code)
 
     @staticmethod
     def reject_name(code: int) -> str:

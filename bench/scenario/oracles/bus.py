@@ -16,13 +16,14 @@ import math
 
 import numpy as np
 
-from bench.protocol import Command, FaultCode, NodeState, State
+from bench.protocol import FaultCode, NodeState, State
 from bench.report.results import CheckResult
 from bench.requirements import requirement
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import (
     POSITIVE,
+    command_name,
     in_windows,
     limit,
     not_judged,
@@ -387,7 +388,7 @@ def command_replies(record: RunRecord, check: Check) -> CheckResult:
     for ev in cmds:
         c = int(ev.info["command"])
         got = [r for r in record.replies if ev.t_s <= r.t_s <= ev.t_s + 0.5 and r.command == c]
-        name = Command(c).name.lower() if c in Command._value2member_map_ else str(c)
+        name = command_name(c)
         if not got:
             problems.append(f"{name} at t={ev.t_s:.3f} s got no reply naming it")
             continue
@@ -432,8 +433,7 @@ def _extra_replies(record: RunRecord, cmds: list[Event]) -> list[str]:
             continue
         before = [i for i, e in enumerate(cmds)
                   if int(e.info["command"]) == r.command and e.t_s <= r.t_s + 1e-9]  # fmt: skip
-        name = Command(r.command).name.lower() if r.command in Command._value2member_map_ else (
-            str(r.command))  # fmt: skip
+        name = command_name(r.command)
         if not before or r.t_s - cmds[before[-1]].t_s > 0.5:
             out.append(f"a reply naming {name} at t={r.t_s:.3f} s answers no command")
             continue

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bench.protocol import State
+from bench.protocol import Command, State
 from bench.report.results import CheckResult
 from bench.requirements import requirement
 from bench.scenario.model import Check
@@ -110,6 +110,11 @@ def in_windows(t: FloatArray, windows: list[tuple[float, float]]) -> BoolArray:
     for a, b in windows:
         out |= (t >= a) & (t <= b)
     return out
+
+
+def command_name(code: int) -> str:
+    """A session command's name ("reset"), or its number when the DBC has none."""
+    return Command(code).name.lower() if code in Command._value2member_map_ else str(code)
 
 
 def state_name(v: int) -> str:
