@@ -460,14 +460,15 @@ def _cmd_firmware(args: argparse.Namespace) -> int:
         ctrl.cfg.status_timeout_s = args.status_timeout_ms / 1000.0
     print(f"firmware {args.firmware} on {args.bus} (period {fw.period_s * 1000:g} ms)", flush=True)
     rc = EXIT_OK
-    late: list[float] = []
+    n_late, worst_late = 0, 0.0  # a process may run for days: a count, not a list
 
     def on_late(t_s: float, late_s: float) -> None:
         """The host did not run this process in time: say so (a bench judging the frames sees
         them late by as much), the first LATE_PRINTED times."""
-        late.append(late_s)
-        if len(late) <= LATE_PRINTED:
-            more = " (later ones are counted at the end)" if len(late) == LATE_PRINTED else ""
+        nonlocal n_late, worst_late
+        n_late, worst_late = n_late + 1, max(worst_late, late_s)
+        if n_late <= LATE_PRINTED:
+            more = " (later ones are counted at the end)" if n_late == LATE_PRINTED else ""
             print(f"firmware: late: the cycle due at t={t_s:.3f} s ran {late_s * 1e3:.1f} ms "
                   f"late (the host did not run this process in time){more}",
                   flush=True)  # fmt: skip
@@ -481,9 +482,9 @@ def _cmd_firmware(args: argparse.Namespace) -> int:
         rc = EXIT_FAILED
     finally:
         fw.close()
-    if late:
-        print(f"firmware: {len(late)} cycle(s) ran more than half a period late, the worst "
-              f"{max(late) * 1e3:.1f} ms")  # fmt: skip
+    if n_late:
+        print(f"firmware: {n_late} cycle(s) ran more than half a period late, the worst "
+              f"{worst_late * 1e3:.1f} ms")  # fmt: skip
     if ctrl is not None:
         print(f"firmware: stopped in {ctrl.state.name} (fault {ctrl.sm.fault.name})")
     return rc
