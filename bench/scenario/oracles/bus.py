@@ -239,6 +239,12 @@ def _cyclic_intervals(record: RunRecord) -> tuple[list[Intervals], list[str]]:
     return out, missing
 
 
+def _interval_allow_pct(tol_pct: float, jitter_s: float, cycle_s: float) -> float:
+    """How far (% of the cycle) one interval may be off: REQ-PROT-002's tolerance and, on the
+    wall clock, the bench's own timing, which blurs what it measures."""
+    return tol_pct + jitter_s / cycle_s * 100.0
+
+
 def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     """Every interval between consecutive frames of a message with a GenMsgCycleTime is within
     +/- the limit of it (CyclicAndOnChange messages: not longer only). Ignored: intervals
@@ -259,9 +265,7 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
         dev = (dt - cycle) / cycle * 100.0
         if record.send_type.get(name) == "CyclicAndOnChange":
             dev = np.maximum(dev, 0.0)
-        # on the wall clock the bench's own timing blurs what it measures: allow its jitter
-        allow = tol + jitter_s / cycle * 100.0
-        bad = np.abs(dev) > allow
+        bad = np.abs(dev) > _interval_allow_pct(tol, jitter_s, cycle)
         n_total += int(dt.size)
         if bad.any():
             n_bad += int(bad.sum())
@@ -296,15 +300,15 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
 
 
 def cycle_means(record: RunRecord, check: Check) -> CheckResult:
-    """The mean of each cyclic message's regular intervals (those cycle_times passes) is its
-    GenMsgCycleTime within the limit; CyclicAndOnChange messages: not longer (the frames sent
-    on a change split intervals: those are not regular). A timer one control period long
-    (105 ms for 100 ms) passes every interval and fails here. The mean of a run of consecutive
-    intervals is its span over their number, so only its two end frames count: on the virtual
-    clock they are on the firmware's schedule; on the wall clock each may be off it by what
-    one regular interval allows (REQ-PROT-002's share of the cycle and the bench's jitter: a
-    process on a busy host sends late, and a late frame beyond that ends a run), allowed once
-    per run. Value: the worst mean deviation in % of the cycle."""
+    """The mean of each cyclic message's regular intervals (those within cycle_times' allowance
+    either way) is its GenMsgCycleTime within the limit; CyclicAndOnChange messages: not longer
+    (the frames sent on a change split intervals, too short to be regular). A timer one
+    control period long (105 ms for 100 ms) passes every interval and fails here. The mean of
+    a run of consecutive intervals is its span over their number, so only its two end frames
+    count: on the virtual clock they are on the firmware's schedule; on the wall clock each
+    may be off it by what one regular interval allows (REQ-PROT-002's share of the cycle and
+    the bench's jitter: a process on a busy host sends late, and a late frame beyond that ends
+    a run), allowed once per run. Value: the worst mean deviation in % of the cycle."""
     lim = limit(check, "tol_pct", "REQ-PROT-011")
     tol = requirement("REQ-PROT-002").limit_si
     if not record.cycle_s:
@@ -314,7 +318,7 @@ def cycle_means(record: RunRecord, check: Check) -> CheckResult:
     worst: tuple[float, float, str, float, int, float] | None = None  # excess, dev, ...
     bad: list[str] = []
     for name, cycle, _, dt, idx in judged:
-        regular = np.abs(dt - cycle) / cycle * 100.0 <= tol + jitter_s / cycle * 100.0
+        regular = np.abs(dt - cycle) / cycle * 100.0 <= _interval_allow_pct(tol, jitter_s, cycle)
         if not regular.any():
             continue
         dt_r, idx_r = dt[regular], idx[regular]
