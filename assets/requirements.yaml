@@ -198,6 +198,22 @@ requirements:
       answers a hard pull. Limit: 0.2 s + one force frame (10 ms) + one control cycle + one
       Controller_State cycle.
 
+  - id: REQ-SAFE-014
+    title: A drive that stays in fault stops the setup
+    statement: >-
+      SETUP accepted after a RESET while a drive still reports FAULT resets that drive (a
+      rising edge of FaultReset) and starts no approach move while it is in FAULT; when it is
+      still in FAULT 0.5 s after the SETUP, the controller reports fault drive_fault within the
+      limit of the SETUP; a later RESET and SETUP, once the drive resets, bring it to ready.
+    quantity: time from the accepted SETUP to the first Controller_State in fault drive_fault
+    kind: max
+    limit: 600
+    unit: ms
+    nominal: 0.5
+    nominal_unit: s
+    source: "[iec] safe state; [design] CiA 402 fault reset"
+    margin: "0.5 s for the reset, one Controller_State cycle (20 ms), 80 ms of slack"
+
   # -- range of motion and speed ------------------------------------------------------------------
   - id: REQ-ROM-001
     title: Joints inside the range of motion
@@ -247,6 +263,29 @@ requirements:
     nominal: 30
     nominal_unit: rad/s^2
     source: "[device] drives; [design] 30 rad/s^2"
+  - id: REQ-ROM-006
+    title: Velocity feed-forward is the setpoints' rate
+    statement: >-
+      Every enabled setpoint's VelocityFF is the rate at which that axis's position setpoints
+      move (m/s for handle_x and handle_z, rad/s for handle_phi): the drive adds it to its
+      velocity loop, so a wrong sign, unit or a value left over from an earlier motion makes the
+      axis lag, overshoot or push against a hold.
+    quantity: >-
+      worst |VelocityFF - central difference of the neighbouring position setpoints| as a share
+      of the allowance (0.01 m/s linear, 0.05 rad/s rotary)
+    kind: max
+    limit: 100
+    unit: "%"
+    source: "[dbc] HandleX/Z/Phi_Setpoint.VelocityFF (velocity feed-forward at the load)"
+    parameters:
+      linear_m_s: 0.01
+      rotary_rad_s: 0.05
+    noise_floor: >-
+      reference, the full suite: 0.002 m/s linear, 0.007 rad/s rotary (the position signal's
+      0.01 mm steps over a 10 ms difference are 0.001 m/s; the feed-forward's own step 0.0001 m/s)
+    margin: >-
+      five times the reference's worst, both kinds; a feed-forward one cycle late at the
+      handles' 5 m/s^2 limit is 0.025 m/s off, a wrong sign twice the axis's speed
   - id: REQ-ROM-004
     title: Setpoints inside the machine travel
     statement: Every handle setpoint lies inside the machine's travel ([device] handle).
@@ -365,6 +404,35 @@ requirements:
     unit: refusals
     source: "[dbc] Controller_CommandReply.Reason; [design] the session state machine"
 
+  - id: REQ-MOT-009
+    title: Approach moves are gentle
+    statement: >-
+      While the controller moves the handles to a start pose (in setup, in the stop of a setup,
+      and after an accepted START until both arms reach the session's start pose) every handle
+      axis's setpoints stay within 0.1 m/s and 0.2 m/s^2 (handle_x, handle_z) and 0.5 rad/s and
+      1 rad/s^2 (handle_phi), the approach move REQ-MOT-004 times, within the limit: the
+      patient's hands are on the handles while the machine positions them.
+    quantity: >-
+      worst approach setpoint speed or acceleration (differences over 10 setpoint cycles) as a
+      share of its bound
+    kind: max
+    limit: 115
+    unit: "%"
+    source: "[design] approach move of REQ-MOT-004; [iec] limit speed and force on the patient"
+    parameters:
+      linear_speed_m_s: 0.1
+      linear_accel_m_s2: 0.2
+      rotary_speed_rad_s: 0.5
+      rotary_accel_rad_s2: 1.0
+    noise_floor: >-
+      reference, the full suite: linear speed 110.4 % (a move that is a quintic in joint space
+      bends each linear axis's speed above the per-axis bound of its duration), linear
+      acceleration 88 %, grip rotation speed 99.9 %, its acceleration 75 %
+    margin: >-
+      15 % over the bound for a joint-space path, 4 % of which is the position signal's
+      quantisation in a 50 ms second difference; a move at twice the speed or six times the
+      acceleration is 200-600 %
+
   # -- setup ---------------------------------------------------------------------------------------
   - id: REQ-SET-001
     title: Setup reaches its targets
@@ -394,7 +462,8 @@ requirements:
     statement: >-
       In lateral-bend mode the tail stage bends to +target and -target in turn (Hmi_SessionCommand
       .BendAngle), holding each for HoldTime, within the limit, for the repetitions asked, then
-      returns to 0 and the session ends in ready.
+      returns to 0 and the session ends in ready; after a STOP it returns to 0 as well, and
+      reports ready only with the stage back at 0 within the limit.
     quantity: worst |held - target| stage angle
     kind: max
     limit: 0.1
@@ -431,10 +500,17 @@ requirements:
       that model within the limit.
     quantity: worst |measured - modelled| crawl time (s of eq. 4 time)
     kind: max
-    limit: 0.3
+    limit: 0.06
     unit: s
-    noise_floor: "reference over seeds 0-19 (bench perf seeds): active.yaml 0.015-0.133 s, active_resistance 0.002-0.045 s, force_cap_active 0.006-0.009 s (the force sensors' 0.2 N noise, rectified by the dead band, is what the firmware integrates); a firmware that ignores the resistance or has a 20 N dead band is off by about 3 s"
-    margin: "2.25 times the worst of 20 seeds (0.133 s); the bugs it must catch are ten times the limit off"
+    noise_floor: >-
+      reference over seeds 0-19, judged on the force frames the firmware read (bench perf
+      seeds): active.yaml 0.0127-0.0131 s, active_resistance 0.0039-0.013 s, force_cap_active
+      0.0025-0.0035 s; the example C firmware the same at seed 0 (0.0128 s). What is left is
+      the handles' tracking lag behind their setpoints, not noise (on the bench's own force
+      readings, which draw the sensors' noise apart from the frames, it was 0.015-0.133 s)
+    margin: >-
+      4.6 times the reference's worst (0.013 s); a 4 N dead band instead of 5 N is 0.18 s off
+      in active.yaml, a firmware that ignores the resistance or has a 20 N dead band about 3 s
     source: "[paper] A.1 active training; [design] admittance model"
     parameters: {mass_kg: 4.0, damping_Ns_per_level: 8.0, dead_band_N: 5.0, max_rate: 2.0}
   - id: REQ-ACT-002
@@ -543,7 +619,8 @@ requirements:
     title: Cycle times
     statement: >-
       Every cyclic message the controller sends keeps its GenMsgCycleTime within the limit
-      (CyclicAndOnChange messages: never later than the limit).
+      (CyclicAndOnChange messages: never later than the limit), from the controller's first
+      frame on: each one's first frame within a cycle (and the limit) of it.
     quantity: worst interval deviation from the cycle time
     kind: max
     limit: 10
@@ -654,7 +731,9 @@ requirements:
       a state change only along the session state machine (bench/controller/states.py). A change
       that only a console command makes (fault or estop_latched to idle: RESET; idle or ready to
       setup: SETUP; ready to running: START; setup to idle: STOP) follows an accepted command of
-      that kind, and the fault code is none in idle, setup, ready and running (RESET clears it).
+      that kind, and the fault code is none in idle, setup, ready and running (RESET clears it);
+      the mode is none in idle, setup and ready (no session runs: a session's mode is reported
+      while it runs and stops).
     quantity: Controller_State frames with an unknown value or an impossible transition
     kind: max
     limit: 0

@@ -238,10 +238,15 @@ class BenchRig:
         self.inject_bus_fault(FaultSpec("drop", message, now, end))
         return message
 
-    def fault_drive(self, axis: str, code: NodeFault = NodeFault.INTERNAL) -> None:
-        """Put the emulated node of ``axis`` (a drive, the stepper, a setup axis) in FAULT."""
+    def fault_drive(
+        self, axis: str, code: NodeFault = NodeFault.INTERNAL, for_s: float | None = None
+    ) -> None:
+        """Put the emulated node of ``axis`` (a drive, the stepper, a setup axis) in FAULT;
+        ``for_s``: no FaultReset clears it for that long (None: the next one does)."""
         node = self.host.node("setup" if axis.startswith("setup.") else axis)
-        node.inject_fault(code, self.now_s)
+        node.inject_fault(code, self.now_s, for_s)
+        if for_s is not None:
+            self._injected_until = max(self._injected_until, self.now_s + for_s)
 
     def pull(
         self, side: str, force_N: tuple[float, float], t0_s: float, t1_s: float, ramp_s: float

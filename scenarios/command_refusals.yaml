@@ -4,13 +4,16 @@
 # controller refuses, with reason not_in_this_state and without leaving its state, STOP and RESET
 # in ready, RESET while a session runs (the session going on), START during SETUP, and STOP and
 # RESET in idle; and in fault every command but RESET with fault_active (no SETUP, START or STOP
-# skips the RESET); RESET then returns to idle and a new session runs.
+# skips the RESET); RESET then returns to idle and a new session runs. It starts with half a
+# second of idle after power-up, no command sent: every cyclic message, the command reply
+# among them, goes out from the controller's first cycle, not from its first command.
 name: command_refusals
 description: >-
   STOP and RESET in ready, RESET while running, START in setup, STOP and RESET in idle are
   refused with not_in_this_state and change nothing; in fault SETUP, START and STOP are refused
   with fault_active; RESET returns to idle and SETUP to ready.
 steps:
+  - wait: {for_s: 0.5}
   - setup: {}
   - hmi: {command: setup}
   - wait: {until: ready, timeout_s: 30}

@@ -103,3 +103,33 @@ equivalent:
       the threshold below which a path tangent counts as zero, 1e-9 -> 2e-9 (m per s of crawl
       time): a tangent norm inside (1e-9, 2e-9] at a 5 ms sample is a float coincidence the
       crawl's eq. 4 path does not produce (its speeds are 1e-3 and more, or 0 at a rest)
+  - id: reference.py:ReferenceController._send_setpoints:const:93ecd7
+    reason: >-
+      TorqueLimit 100 -> 101: the signal's DBC range is [0|100] %, and every setpoint goes
+      through the codec's clip before it is encoded, so the frame carries 100 % either way
+  - id: reference.py:ReferenceController._move_to:const:78040f
+    reason: >-
+      the slice target[3 * i : 3 * i + 3] -> target[3 * i : 3 * i + 4]: for the left side
+      (i = 0) it also takes the right's X, but axes_to_pose reads only elements 0-2 of its
+      axes, and for the right side (i = 1) the array ends after three
+  - id: reference.py:ReferenceController._forget_session:del:3e1c05
+    reason: >-
+      RESET's zeroing of the last commanded velocities: RESET is accepted only in fault and
+      estop_latched, where every drive is commanded DisableVoltage, and _send_setpoints zeroes
+      a disabled drive's velocity every cycle; the state that accepted RESET was on the bus
+      (so at least one such cycle ran) before any RESET could be sent
+  - id: reference.py:ReferenceController._send_setpoints:del:ecfbe5
+    reason: >-
+      the setpoint of an axis with neither a setpoint nor a drive position falls back to 0.0:
+      without that line it stays NaN, and the codec's clip sends a non-finite value as the
+      signal's default, 0 clipped into its range, which is 0.0 for every handle axis
+  - id: reference.py:ReferenceController._force_plausibility:swap:a3bb95
+    reason: >-
+      rz - t[3] -> t[3] - rz inside math.hypot: the difference only changes sign, and hypot
+      of (a, -b) is hypot of (a, b) exactly
+  - id: reference.py:ReferenceController._answer:const:5defab
+    reason: >-
+      the reply's Command for a raw command outside 0-4 (0 -> 1): Hmi_SessionCommand.Command
+      is an unsigned 4-bit signal with the DBC range [0|4], and the controller's port drops a
+      frame whose value is out of range before _on_session reads it, so no raw value above 4
+      ever reaches _answer

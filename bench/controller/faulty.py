@@ -264,6 +264,44 @@ class ApproachStopStalls(ReferenceController):
         return now
 
 
+class FeedForwardSignZ(ReferenceController):
+    """Sends the Z axes' velocity feed-forward with the wrong sign (the axis points up in the
+    machine, down in the chain's frame: the conversion forgotten for the feed-forward only)."""
+
+    def _safe_send(self, name: str, values: dict[str, float]) -> None:
+        if name.endswith("HandleZ_Setpoint"):
+            values = dict(values, VelocityFF=-values["VelocityFF"])
+        super()._safe_send(name, values)
+
+
+class ReplyOnlyAfterCommand(ReferenceController):
+    """Sends Controller_CommandReply only once a command came: a cyclic message treated as an
+    answer, silent until the first one."""
+
+    def __init__(
+        self, port: CanPort, device: Device | None = None, config: ControllerConfig | None = None
+    ) -> None:
+        super().__init__(port, device, config)
+        self._answered = False
+
+    def _answer(self, raw: int, out: Outcome) -> None:
+        self._answered = True
+        super()._answer(raw, out)
+
+    def _safe_send(self, name: str, values: dict[str, float]) -> None:
+        if name != "Controller_CommandReply" or self._answered:
+            super()._safe_send(name, values)
+
+
+class SetupWaitsForStuckDrive(ReferenceController):
+    """SETUP after RESET waits for a drive still in FAULT as long as it takes: no fault when
+    the drive never resets, the machine hangs in setup."""
+
+    def _await_drives(self, now: float) -> None:
+        if not self._drive_in_fault():
+            super()._await_drives(now)
+
+
 class TelemetrySidesSwapped(ReferenceController):
     """Reports the right handle's tracking error as the left's and the left's as the right's."""
 
@@ -641,6 +679,9 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "e2e_strict": _with_config(e2e_max_in_row=1),
     "e2e_lenient": _with_config(e2e_max_in_row=5),
     "loose_setup": _with_config(setup_tolerance_m=0.02),
+    "hasty_approach": _with_config(
+        approach_speed=0.2, approach_accel=0.4, approach_speed_rot=1.0, approach_accel_rot=2.0
+    ),
     "weak_dead_band": _with_config(active_dead_band_N=20.0),
     # timing and motion
     "slow_clock": SlowClock,
@@ -654,6 +695,9 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "force_cap_per_axis": ForceCapPerAxis,
     "approach_stop_stalls": ApproachStopStalls,
     "telemetry_sides_swapped": TelemetrySidesSwapped,
+    "feedforward_sign_z": FeedForwardSignZ,
+    "reply_only_after_command": ReplyOnlyAfterCommand,
+    "setup_waits_for_stuck_drive": SetupWaitsForStuckDrive,
     "peak_force_not_reset": PeakForceNotReset,
     "drives_only_watchdog": DrivesOnlyWatchdog,
     "left_drives_on_fault": LeftDrivesOnFault,

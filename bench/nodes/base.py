@@ -7,6 +7,7 @@ turns frames into roles and back, and sends each of a node's messages at its DBC
 from __future__ import annotations
 
 import logging
+import math
 from collections import Counter
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -91,6 +92,9 @@ class Node:
         self.config = config or NodeConfig()
         self.node_state = NodeState.BOOT
         self.fault_code = NodeFault.NONE
+        #: an injected fault's end: FaultReset does not clear the fault before it (a broken
+        #: drive, not a tripped one); -inf: the next FaultReset clears it
+        self.fault_until_s = -math.inf
         self.rejects: Counter[str] = Counter()
         self.protocol_ok = True
         major, minor, _ = binding.codec.protocol_version
@@ -147,10 +151,21 @@ class Node:
             return int(r.fault_code) or UNKNOWN_PLANT_FAULT
         return int(fault(axis))
 
-    def inject_fault(self, code: NodeFault, t_s: float) -> None:
-        """Put the node in FAULT with ``code`` (a scenario's ``drive_fault``); nodes that can fault
-        override this."""
+    def inject_fault(self, code: NodeFault, t_s: float, for_s: float | None = None) -> None:
+        """Put the node in FAULT with ``code`` (a scenario's ``drive_fault``); ``for_s``: no
+        FaultReset clears it for that long. Nodes that can fault override this."""
         raise NotImplementedError(f"{self.name} ({self.role}) has no fault state to inject")
+
+    def _hold_fault(self, t_s: float, for_s: float | None) -> None:
+        self.fault_until_s = t_s + for_s if for_s is not None else -math.inf
+
+    def _resettable(self, t_s: float) -> bool:
+        """Whether a FaultReset now clears the fault (not during an injected fault's for_s)."""
+        if t_s < self.fault_until_s:
+            log.info("%s: FaultReset refused, the injected fault lasts until t=%.3f s",
+                     self.name, self.fault_until_s)  # fmt: skip
+            return False
+        return True
 
     def set_protocol_ok(self, ok: bool) -> None:
         self.protocol_ok = ok

@@ -117,7 +117,8 @@ class DriveNode(Node):
                 self.hold_position = self.plant.read(self.axis).position
             self.state = new
 
-    def inject_fault(self, code: NodeFault, t_s: float) -> None:
+    def inject_fault(self, code: NodeFault, t_s: float, for_s: float | None = None) -> None:
+        self._hold_fault(t_s, for_s)
         self.fault(code, t_s)
 
     def fault(self, code: NodeFault, t_s: float) -> None:
@@ -146,7 +147,7 @@ class DriveNode(Node):
         if self.state == S.FAULT_REACTION_ACTIVE:
             self._go(S.FAULT, t_s)  # the reaction (power off) takes one step
         elif self.state == S.FAULT:
-            if reset_edge:
+            if reset_edge and self._resettable(t_s):
                 self.plant.reset_fault(self.axis)
                 if not self.sto and self.protocol_ok:
                     self.fault_code = NodeFault.NONE

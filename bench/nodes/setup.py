@@ -64,7 +64,8 @@ class SetupNode(Node):
             if code is not None and self.state != SetupState.FAULT:
                 self._fault(code)
 
-    def inject_fault(self, code: NodeFault, t_s: float) -> None:
+    def inject_fault(self, code: NodeFault, t_s: float, for_s: float | None = None) -> None:
+        self._hold_fault(t_s, for_s)
         self._fault(code)
 
     def _fault(self, code: NodeFault) -> None:
@@ -80,7 +81,7 @@ class SetupNode(Node):
         reset = self.command == SetupCommand.FAULT_RESET
         edge, self._reset_prev = reset and not self._reset_prev, reset
         if self.state == SetupState.FAULT:
-            if edge:
+            if edge and self._resettable(t_s):
                 for axis in SETUP_AXES:
                     self.plant.reset_fault(axis)
                 self.fault_code = NodeFault.NONE

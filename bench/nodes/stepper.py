@@ -66,7 +66,8 @@ class StepperNode(Node):
             if code is not None and self.state != StepperState.FAULT:
                 self._fault(code)
 
-    def inject_fault(self, code: NodeFault, t_s: float) -> None:
+    def inject_fault(self, code: NodeFault, t_s: float, for_s: float | None = None) -> None:
+        self._hold_fault(t_s, for_s)
         self._fault(code)
 
     def _fault(self, code: NodeFault) -> None:
@@ -80,7 +81,7 @@ class StepperNode(Node):
         edge, self._reset_prev = reset and not self._reset_prev, reset
         plant_fault = self.plant_fault(self.axis)
         if self.state == StepperState.FAULT:
-            if edge:
+            if edge and self._resettable(t_s):
                 self.plant.reset_fault(self.axis)
                 self.fault_code = NodeFault.NONE
                 self.watch.in_row = 0

@@ -267,6 +267,27 @@ def test_holding_fault_reset_does_not_clear_a_new_fault(bench: Bench) -> None:
     assert d.state == S.SWITCH_ON_DISABLED
 
 
+def test_an_injected_fault_with_a_duration_refuses_fault_reset_until_it_ends(
+    bench: Bench,
+) -> None:
+    """A scenario's ``drive_fault`` with ``for_s``: a broken drive, not a tripped one."""
+    _enable(bench)
+    d = _drive(bench)
+    d.inject_fault(NodeFault.INTERNAL, bench.clock.now_s, for_s=0.1)
+    bench.run(0.01)
+    assert d.state == S.FAULT
+    for _ in range(4):  # rising edges of FaultReset inside the 0.1 s: the fault stays
+        bench.drive(C.FAULT_RESET)
+        bench.run(0.01)
+        bench.drive(C.DISABLE_VOLTAGE)
+        bench.run(0.01)
+    assert d.state == S.FAULT and d.fault_code == NodeFault.INTERNAL
+    bench.run(0.06)
+    bench.drive(C.FAULT_RESET)  # the first edge after it clears it
+    bench.run(0.01)
+    assert d.state == S.SWITCH_ON_DISABLED and d.fault_code == NodeFault.NONE
+
+
 def test_estop_faults_enabled_drives_until_released_and_reset(bench: Bench) -> None:
     _enable(bench)
     bench.plant.set_estop(True)

@@ -56,6 +56,12 @@ CASES = [
     ("hard_stop", "scenarios/sessions_restart.yaml", "tracking", "q_pred"),
     ("right_side_lags", ALT, "phase", "behind the left"),
     ("slow_setpoints", SYNC, "cycle_times", "Setpoint"),
+    ("hasty_approach", "scenarios/setup_targets.yaml", "approach_limits", "in an approach move"),
+    ("feedforward_sign_z", SYNC, "setpoint_feedforward", "handle_z VelocityFF"),
+    ("reply_only_after_command", "scenarios/command_refusals.yaml", "cycle_times",
+     "first sent more than a cycle after the controller's first frame: Controller_CommandReply"),
+    ("setup_waits_for_stuck_drive", "scenarios/drive_fault_persists.yaml", "expect",
+     "fault"),
     # safety on one side or in one mode
     ("left_force_only", "scenarios/safety/force_cap_sync.yaml", "reaction.force_cap", "right"),
     ("drives_only_watchdog", "scenarios/safety/node_heartbeat_sync.yaml",
@@ -122,7 +128,8 @@ IN_CI = {
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
     "right_side_lags", "approach_stop_stalls", "peak_force_not_reset",
-    "heartbeat_divider_off_by_one", "reset_while_running",
+    "heartbeat_divider_off_by_one", "reset_while_running", "feedforward_sign_z",
+    "reply_only_after_command", "setup_waits_for_stuck_drive",
 }  # fmt: skip
 
 

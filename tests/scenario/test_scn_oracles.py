@@ -243,6 +243,21 @@ def test_cycle_times_too_slow(sync: RunRecord) -> None:
     assert_fails(r, "LeftHandleX_Setpoint", "6.00 ms", "+20.0%", "limit +/-10%")
 
 
+def test_cycle_times_fail_a_cyclic_message_not_sent_from_the_start() -> None:
+    """A reply nobody asked for yet is still cyclic: its first frame within a cycle of the
+    controller's first frame, not at the first command."""
+    rec, _ = crawl_record()
+    rec.frames = all_frames(rec, float(rec.t_s[-1]))
+    assert judge(rec, "cycle_times").passed
+    name = "Controller_CommandReply"
+    t = rec.frames[name]
+    rec.frames[name] = t[t >= 0.99]  # silent until START (t=0.99 s), then on its cycle
+    r = judge(rec, "cycle_times")
+    assert_fails(r, "first sent more than a cycle after the controller's first frame",
+                 f"{name} at t=1.0")  # fmt: skip
+    assert r.value is None
+
+
 def test_cycle_means_fail_a_timer_one_control_period_long(sync: RunRecord) -> None:
     """105 ms for a 100 ms heartbeat: every interval within cycle_times' 10 %, the mean not."""
     assert judge(sync, "cycle_means").passed

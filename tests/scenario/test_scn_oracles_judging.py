@@ -109,6 +109,60 @@ def test_a_setpoint_jump_fails_the_acceleration_limit(base: RunRecord) -> None:
     assert r.requirements == ("REQ-ROM-003",)
 
 
+def test_a_feed_forward_that_is_not_the_setpoints_rate_fails(base: RunRecord) -> None:
+    rec = _copy(base)
+    t = np.arange(400) * 0.005
+    pos = 1.0 + 0.05 * np.sin(t * 2.0)
+    _setpoints(rec, np.round(pos, 5))  # the signal's 0.01 mm steps
+    c = rec.commands["left.handle_x"]
+    c.velocity[:] = np.round(0.1 * np.cos(t * 2.0), 4)
+    r = one(rec, "setpoint_feedforward")
+    assert r.passed, r.message
+    assert O.CHECK_KINDS["setpoint_feedforward"].requirements({}) == ("REQ-ROM-006",)
+    c.velocity[:] *= -1.0  # the sign of the drive's axis forgotten
+    fails(
+        one(rec, "setpoint_feedforward"),
+        "left.handle_x VelocityFF",
+        "where its position setpoints move at",
+        "of the 0.01 m/s allowed > 100%",
+    )
+    _setpoints(rec, np.full(400, 1.2), axis="right.handle_phi")  # holding still ...
+    rec.commands["left.handle_x"].velocity[:] = np.round(0.1 * np.cos(t * 2.0), 4)
+    rec.commands["right.handle_phi"].velocity[:] = 0.2  # ... with a feed-forward left over
+    fails(one(rec, "setpoint_feedforward"), "right.handle_phi VelocityFF +0.2000 rad/s",
+          "move at +0.0000 rad/s")  # fmt: skip
+
+
+def _approach(rec: RunRecord, duration_s: float, d: float = 0.05) -> None:
+    """The left handle's X moved by ``d`` along a quintic of ``duration_s`` while the
+    controller reports setup."""
+    n = int(round((duration_s + 0.5) / 0.005))
+    tau = np.clip((np.arange(n) * 0.005) / duration_s, 0.0, 1.0)
+    x = 1.0 + d * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    _setpoints(rec, np.round(x, 5))
+    c = rec.commands["left.handle_x"]
+    tl = rec.timeline
+    tl.state[(tl.t_s >= c.t_s[0] - 0.02) & (tl.t_s <= c.t_s[-1] + 0.02)] = int(State.SETUP)
+
+
+def test_an_approach_faster_than_its_bounds_fails(base: RunRecord) -> None:
+    rec = _copy(base)
+    rec.alignment = []
+    _approach(rec, 1.5)  # 0.05 m: 0.063 m/s, 0.13 m/s^2 at most
+    r = one(rec, "approach_limits")
+    assert r.passed, r.message
+    assert O.CHECK_KINDS["approach_limits"].requirements({}) == ("REQ-MOT-009",)
+    _approach(rec, 0.5)  # the same move in a third of the time: 0.51 m/s^2
+    fails(
+        one(rec, "approach_limits"),
+        "left.handle_x setpoint acceleration",
+        "in an approach move",
+        "of its 0.2 m/s^2 > 115%",
+    )
+    rec.timeline.state[:] = int(State.RUNNING)  # not an approach: the crawl's own limits apply
+    assert "no approach move seen" in one(rec, "approach_limits").message
+
+
 def test_a_setpoint_beyond_the_travel_fails(base: RunRecord) -> None:
     rec = _copy(base)
     _setpoints(rec, np.full(100, 1.62))  # the travel ends at 1.60 m
@@ -135,6 +189,16 @@ def test_state_machine_wants_a_command_for_a_commanded_change_and_no_fault_outsi
     tl.state[: k - 5] = int(State.ESTOP_LATCHED)  # unlatched with no RESET
     tl.state[k - 5 : k] = int(State.IDLE)
     fails(one(rec, "state_machine"), "estop_latched -> idle with no accepted RESET")
+
+
+def test_state_machine_wants_mode_none_where_no_session_runs(base: RunRecord) -> None:
+    rec = _copy(base)
+    tl = rec.timeline
+    assert one(rec, "state_machine").passed
+    ready = np.flatnonzero(tl.state == int(State.READY))
+    assert ready.size, "the synthetic record reports ready"
+    tl.mode[ready[-3:]] = int(Mode.PASSIVE_SYNC)  # the ended session's mode left in ready
+    fails(one(rec, "state_machine"), "ready in mode passive_sync (no session runs)")
 
 
 def test_command_replies_refuses_a_second_answer_and_an_unsolicited_one(base: RunRecord) -> None:
@@ -300,7 +364,20 @@ def test_active_mode_follows_the_admittance_at_its_resistance() -> None:
     ignored = _active_record(3)
     ignored.events[-1] = _command(0.995, Command.START, mode=int(Mode.ACTIVE), resistance=0.8,
                                   repetitions=0)  # fmt: skip
-    fails(one(ignored, "active"), "at resistance level 8", "> limit 0.3 s")
+    fails(one(ignored, "active"), "at resistance level 8", "> limit 0.06 s")
+
+
+def test_active_mode_is_judged_on_the_force_frames_the_firmware_read() -> None:
+    """The model integrates what the firmware was told (the sensors' frames), not the bench's
+    own readings of the plant, which draw the sensors' noise apart."""
+    rec = _active_record(3)
+    for side, s in rec.sides.items():
+        rec.force_frames[side] = np.column_stack([rec.t_s - 0.001, s.handle_force_xz_N])
+        s.handle_force_xz_N = s.handle_force_xz_N * 0.7  # what the bench read differs
+    r = one(rec, "active")
+    assert r.passed and "forces: the force frames the firmware read" in r.message, r.message
+    rec.force_frames.clear()  # an older record: the bench's readings, here 30 % short
+    fails(one(rec, "active"), "forces: the bench's force readings")
 
 
 # -- the wall clock -------------------------------------------------------------------------------

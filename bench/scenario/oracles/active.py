@@ -60,6 +60,32 @@ def _session(record: RunRecord) -> tuple[dict[str, Any], float, float] | None:
     return None
 
 
+#: a force frame the bench's sensor sent is read by the firmware's next control cycle: at a
+#: sample's time the model uses the last frame sent at least this long before it
+FRAME_LAG_S = 1e-6
+
+
+def _forces(record: RunRecord) -> tuple[dict[str, Any], str]:
+    """Each side's handle force (N, machine X and Z) at the record's samples, and where it
+    comes from: the force frames the bench's sensors sent, as the firmware read them (the last
+    frame before each sample), or, for a record without them, the bench's own readings of the
+    plant (which draw the sensors' noise apart from the frames')."""
+    sides = [s for s in ("left", "right") if s in record.sides]
+    frames = {s: record.force_frames.get(s) for s in sides}
+    t = record.t_s
+    if sides and all(f is not None and len(f) for f in frames.values()):
+        out: dict[str, Any] = {}
+        for s, f in frames.items():
+            assert f is not None
+            k = np.searchsorted(f[:, 0], t - FRAME_LAG_S, side="right") - 1
+            vals = np.full((len(t), 2), np.nan)
+            ok = k >= 0
+            vals[ok] = f[k[ok], 1:3]
+            out[s] = vals
+        return out, "the force frames the firmware read"
+    return {s: record.sides[s].handle_force_xz_N for s in sides}, "the bench's force readings"
+
+
 def active(record: RunRecord, check: Check) -> CheckResult:
     """Worst |measured - modelled| crawl time over the active session (REQ-ACT-001)."""
     spec = record.trajectory
@@ -81,7 +107,7 @@ def active(record: RunRecord, check: Check) -> CheckResult:
     idx = np.flatnonzero(m)
     if len(idx) < 10:
         return not_judged(check, "active: the session was too short to judge", "s")
-    fs = {s: record.sides[s].handle_force_xz_N for s in ("left", "right") if s in record.sides}
+    fs, source = _forces(record)
     if not fs or not all(np.isfinite(f[idx[0]]).all() for f in fs.values()):
         return not_judged(check, "active: the record has no handle forces", "s")
     tare = {s: f[idx[0]].copy() for s, f in fs.items()}
@@ -118,7 +144,8 @@ def active(record: RunRecord, check: Check) -> CheckResult:
         f"active: at resistance level {level} the handles reached crawl time {tm:.3f} s at "
         f"t={tw:.3f} s where the admittance model (mass {mass:g} kg, damping {damping:g} N s, "
         f"dead band {band:g} N) reaches {tmod:.3f} s: off by {err:.3f} s "
-        f"{'<=' if passed else '>'} limit {tol:g} s; at the end {meas:.3f} s vs {tau_m:.3f} s"
+        f"{'<=' if passed else '>'} limit {tol:g} s; at the end {meas:.3f} s vs {tau_m:.3f} s "
+        f"(forces: {source})"
     )
     return result(check, err, tol, "s", passed, msg, t_s=tw)
 

@@ -239,6 +239,24 @@ def _cyclic_intervals(record: RunRecord) -> tuple[list[Intervals], list[str]]:
     return out, missing
 
 
+def _late_first_frames(record: RunRecord, tol_pct: float, jitter_s: float) -> list[str]:
+    """The controller's cyclic messages whose first frame came later than one cycle (and what
+    one interval allows) after the controller's first frame of any message: a cyclic message
+    is sent from the start, not from the first time the firmware has something to say."""
+    ours = [n for n, who in record.senders.items() if who == CONTROLLER and n in record.cycle_s]
+    firsts = {n: float(record.frames[n][0]) for n in ours if len(record.frames.get(n, ()))}
+    if not firsts:
+        return []
+    t0 = min(firsts.values())
+    out = []
+    for name, t in sorted(firsts.items()):
+        cycle = record.cycle_s[name]
+        if t - t0 > cycle * (1.0 + _interval_allow_pct(tol_pct, jitter_s, cycle) / 100.0):
+            out.append(f"{name} at t={t:.3f} s, {(t - t0) * 1e3:.0f} ms after (its cycle "
+                       f"{cycle * 1e3:g} ms)")  # fmt: skip
+    return out
+
+
 def _interval_allow_pct(tol_pct: float, jitter_s: float, cycle_s: float) -> float:
     """How far (% of the cycle) one interval may be off: REQ-PROT-002's tolerance and, on the
     wall clock, the bench's own timing, which blurs what it measures."""
@@ -250,7 +268,8 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     +/- the limit of it (CyclicAndOnChange messages: not longer only). Ignored: intervals
     starting in the first CYCLE_IGNORE_START_S, and intervals overlapping a fault window of the
     message (bus fault, heartbeat loss; widened by FAULT_WINDOW_MARGIN_S and two cycles).
-    Messages the controller sends must be seen. Value: the worst deviation in % of the cycle."""
+    Messages the controller sends must be seen, each from the controller's first frame on (its
+    first frame within a cycle of it). Value: the worst deviation in % of the cycle."""
     tol = limit(check, "tol_pct", "REQ-PROT-002")
     if not record.cycle_s:
         return not_judged(check, "cycle_times: the record has no DBC cycle times", "%")
@@ -260,6 +279,7 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     bad_msgs: dict[str, int] = {}
     means: dict[str, float] = {}
     judged, missing = _cyclic_intervals(record)
+    late = _late_first_frames(record, tol, jitter_s)
     for name, cycle, a, dt, _ in judged:
         means[name] = float(dt.mean())
         dev = (dt - cycle) / cycle * 100.0
@@ -275,15 +295,22 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
             worst = (float(dev[i]), name, float(a[i]), float(dt[i]), cycle)
     if worst is None and not missing:
         return not_judged(check, "cycle_times: no cyclic message received twice", "%")
-    passed = n_bad == 0 and not missing
+    passed = n_bad == 0 and not missing and not late
     parts: list[str] = []
     value: float | None = None
     t_at = None
+    # a message never received or first sent late is the failure then, said first, not the
+    # others' worst deviation
+    if missing:
+        parts.append(f"never received (sent by the controller): {', '.join(missing)}")
+    if late:
+        parts.append(
+            f"first sent more than a cycle after the controller's first frame: {', '.join(late)}"
+        )
     if worst is not None:
         pct, name, tw, dtw, cyc = worst
-        # a message never received is the failure then, not the others' worst deviation; a
-        # deviation is read to a millionth of a per cent (no "1.99e-11 %" of float noise)
-        value, t_at = (None if missing else round(abs(pct), 6)), tw
+        # a deviation is read to a millionth of a per cent (no "1.99e-11 %" of float noise)
+        value, t_at = (None if missing or late else round(abs(pct), 6)), tw
         parts.append(
             f"worst {name}: interval {dtw * 1e3:.2f} ms at t={tw:.3f} s vs its "
             f"{cyc * 1e3:g} ms cycle ({pct:+.1f}%, limit +/-{tol:g}%, mean "
@@ -292,8 +319,6 @@ def cycle_times(record: RunRecord, check: Check) -> CheckResult:
     if bad_msgs:
         top = ", ".join(f"{k} ({v})" for k, v in sorted(bad_msgs.items(), key=lambda kv: -kv[1]))
         parts.append(f"{n_bad} of {n_total} intervals out of tolerance in: {top}")
-    if missing:
-        parts.append(f"never received (sent by the controller): {', '.join(missing)}")
     if jitter_s > 0:
         parts.append(how)
     return result(check, value, tol, "%", passed, "cycle_times: " + "; ".join(parts), t_s=t_at)

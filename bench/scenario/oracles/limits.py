@@ -5,7 +5,12 @@
 - ``velocity_limit`` (REQ-ROM-002): the measured joint speeds (and the tail stage's);
 - ``setpoint_limits`` (REQ-ROM-003, REQ-ROM-004, REQ-ROM-005): what the firmware commanded each
   handle axis, frame to frame: inside the travel, within the drive's speed and the acceleration
-  limits (a hard stop or a setpoint jump fails here even when the plant smooths it).
+  limits (a hard stop or a setpoint jump fails here even when the plant smooths it);
+- ``setpoint_feedforward`` (REQ-ROM-006): each enabled setpoint's VelocityFF is the rate of the
+  position setpoints around it (a wrong sign, unit or a stale value fails here);
+- ``approach_limits`` (REQ-MOT-009): while the firmware moves the handles to a start pose (setup,
+  a stop during setup, and after START until the arms reach the session's start pose), the
+  setpoints' speed and acceleration per axis stay within the approach move's bounds.
 """
 
 from __future__ import annotations
@@ -15,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from bench.protocol import DriveCommand
+from bench.protocol import DriveCommand, State
 from bench.report.results import CheckResult
-from bench.requirements import limit_si, nominal_si
+from bench.requirements import limit_si, nominal_si, requirement
 from bench.scenario.model import Check
 from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import (
@@ -31,6 +36,7 @@ from bench.scenario.oracles.common import (
     obj,
     result,
     sides_of,
+    states_at,
     states_at_samples,
 )
 from bench.scenario.record import SERVO_AXES, RunRecord
@@ -39,6 +45,10 @@ from bench.scenario.record import SERVO_AXES, RunRecord
 VELOCITY_SPAN_S = 0.02
 #: setpoint_limits: frames further apart than this many cycles start a new stretch
 SETPOINT_GAP_CYCLES = 1.5
+#: approach_limits: speeds and accelerations are differences over this many setpoint cycles
+#: (a 5 ms second difference of the 0.01 mm position steps alone is 0.8 m/s^2; over 10 cycles
+#: it is 0.008 m/s^2, 4 % of the approach's 0.2 m/s^2)
+APPROACH_SPAN_CYCLES = 10
 
 
 def range_of_motion(record: RunRecord, check: Check) -> CheckResult:
@@ -173,13 +183,7 @@ def setpoint_limits(record: RunRecord, check: Check) -> list[CheckResult]:
         scale = 1e3 if j < 2 else DEG
         if beyond[i] > 0 and (travel_worst is None or beyond[i] * scale > travel_worst[0]):
             travel_worst = (float(beyond[i] * scale), axis, float(c.t_s[on][i]), float(p[i]))
-        cycle = record.cycle_s.get(_setpoint_message(record, axis), 0.005)
-        for a, b, _ in _stretches(c.t_s, on, cycle):
-            ts, x = c.t_s[a:b], c.position[a:b]
-            if record.clock == "realtime":
-                # the bench stamps a frame when it polls, late and in bursts on a busy host:
-                # each setpoint stands for one of the firmware's cycles, as a drive takes it
-                ts = ts[0] + cycle * np.arange(len(ts))
+        for ts, x, _, _ in _enabled_runs(record, axis):
             if len(ts) < 3:
                 continue
             dt = np.diff(ts)
@@ -258,6 +262,143 @@ def setpoint_limits(record: RunRecord, check: Check) -> list[CheckResult]:
     return out
 
 
+def _enabled_runs(
+    record: RunRecord, axis: str, keep: Any = None
+) -> list[tuple[Any, Any, Any, float]]:
+    """(times, positions, VelocityFF) of each stretch of enabled setpoints of ``axis`` (frames
+    at most SETPOINT_GAP_CYCLES apart; ``keep``: a further mask of the frames), and the cycle.
+    On the wall clock each frame stands for one of the firmware's cycles, as a drive takes it
+    (the bench stamps frames when it polls, late and in bursts on a busy host)."""
+    c = record.commands.get(axis)
+    if c is None or not len(c):
+        return []
+    on = c.command == int(DriveCommand.ENABLE_OPERATION)
+    if keep is not None:
+        on = on & keep
+    cycle = record.cycle_s.get(_setpoint_message(record, axis), 0.005)
+    out = []
+    for a, b, _ in _stretches(c.t_s, on, cycle):
+        ts = c.t_s[a:b]
+        if record.clock == "realtime":
+            ts = ts[0] + cycle * np.arange(len(ts))
+        out.append((ts, c.position[a:b], c.velocity[a:b], cycle))
+    return out
+
+
+def _axis_kind(axis: str) -> tuple[bool, str, str]:
+    """(rotary, speed unit, acceleration unit) of a servo axis."""
+    rot = axis.endswith("phi")
+    return rot, ("rad/s" if rot else "m/s"), ("rad/s^2" if rot else "m/s^2")
+
+
+def setpoint_feedforward(record: RunRecord, check: Check) -> CheckResult:
+    """Each enabled setpoint's VelocityFF against the rate of the position setpoints around it
+    (the central difference of its neighbours, frames of one stretch), within REQ-ROM-006's
+    allowance per axis kind. Value: the worst difference as a % of its allowance."""
+    allowed = limit(check, "max_pct", "REQ-ROM-006")
+    par = requirement("REQ-ROM-006").parameters
+    bound = {False: par["linear_m_s"], True: par["rotary_rad_s"]}
+    worst: tuple[float, str, float, float, float] | None = None  # pct, axis, t, vff, rate
+    judged = 0
+    for axis in SERVO_AXES:
+        rot, _, _ = _axis_kind(axis)
+        for ts, x, vff, _ in _enabled_runs(record, axis):
+            if len(ts) < 3:
+                continue
+            rate = (x[2:] - x[:-2]) / (ts[2:] - ts[:-2])
+            share = np.abs(vff[1:-1] - rate) / bound[rot] * 100.0
+            judged += len(share)
+            k = int(np.argmax(share))
+            if worst is None or share[k] > worst[0]:
+                worst = (float(share[k]), axis, float(ts[k + 1]), float(vff[k + 1]),
+                         float(rate[k]))  # fmt: skip
+    if worst is None:
+        return not_judged(check, "setpoint_feedforward: no three enabled setpoints in a row", "%")
+    pct, axis, t, vff_w, rate_w = worst
+    rot, unit, _ = _axis_kind(axis)
+    passed = pct <= allowed
+    msg = (
+        f"setpoint_feedforward: {axis} VelocityFF {vff_w:+.4f} {unit} at t={t:.3f} s where its "
+        f"position setpoints move at {rate_w:+.4f} {unit}: {abs(vff_w - rate_w):.4f} {unit} off "
+        f"= {pct:.1f}% of the {bound[rot]:g} {unit} allowed {'<=' if passed else '>'} "
+        f"{allowed:g}% ({judged} setpoints judged)"
+    )
+    return result(check, pct, allowed, "%", passed, msg, t_s=t)
+
+
+def approach_windows(record: RunRecord, t: Any) -> Any:
+    """Where the firmware moves the handles to a start pose rather than along a crawl: the
+    controller in setup, stopping straight after setup (a STOP during the approach), and each
+    crawl session from its accepted START until the arms first reach its start pose (the whole
+    session when they never do)."""
+    st = states_at(record, t)
+    on = st == int(State.SETUP)
+    tl = record.timeline
+    stopping = np.flatnonzero(tl.state == int(State.STOPPING))
+    for i in stopping:
+        if i > 0 and tl.state[i - 1] == int(State.SETUP):
+            j = i
+            while j < len(tl) and tl.state[j] == int(State.STOPPING):
+                j += 1
+            end = tl.t_s[j] if j < len(tl) else math.inf
+            on |= (t >= tl.t_s[i]) & (t < end)
+    for a in record.alignment:
+        t_acc = a.get("t_accepted_s")
+        if t_acc is None:
+            continue
+        end = a.get("at_start_s")
+        if end is None:
+            end = a.get("end_s", math.inf)
+        on |= (t >= float(t_acc)) & (t < float(end))
+    return on
+
+
+def approach_limits(record: RunRecord, check: Check) -> CheckResult:
+    """The setpoints of each handle axis while the firmware approaches a start pose (see
+    approach_windows): speed (central difference over APPROACH_SPAN_CYCLES each side) and
+    acceleration (second difference over that span) against REQ-MOT-009's bounds. Value: the
+    worst as a % of its bound."""
+    allowed = limit(check, "max_pct", "REQ-MOT-009")
+    par = requirement("REQ-MOT-009").parameters
+    bounds = {
+        False: (par["linear_speed_m_s"], par["linear_accel_m_s2"]),
+        True: (par["rotary_speed_rad_s"], par["rotary_accel_rad_s2"]),
+    }
+    k = APPROACH_SPAN_CYCLES
+    worst: tuple[float, str, float, str, float] | None = None  # pct, axis, t, what, value
+    moved = False
+    for axis in SERVO_AXES:
+        c = record.commands.get(axis)
+        if c is None or not len(c):
+            continue
+        rot, _, _ = _axis_kind(axis)
+        vmax, amax = bounds[rot]
+        for ts, x, _, _ in _enabled_runs(record, axis, approach_windows(record, c.t_s)):
+            if len(ts) < 2 * k + 1:
+                continue
+            h = (ts[2 * k :] - ts[: -2 * k]) / 2.0
+            v = np.abs(x[2 * k :] - x[: -2 * k]) / (2.0 * h)
+            acc = np.abs(x[2 * k :] - 2.0 * x[k:-k] + x[: -2 * k]) / h**2
+            moved = moved or bool(v.max() > 1e-3)
+            for share, what, val in ((v / vmax, "speed", v), (acc / amax, "acceleration", acc)):
+                i = int(np.argmax(share))
+                if worst is None or share[i] * 100.0 > worst[0]:
+                    worst = (float(share[i] * 100.0), axis, float(ts[i + k]), what, float(val[i]))
+    if worst is None or not moved:
+        return not_judged(check, "approach_limits: no approach move seen", "%")
+    pct, axis, t, what, val = worst
+    rot, v_unit, a_unit = _axis_kind(axis)
+    unit = v_unit if what == "speed" else a_unit
+    bound = bounds[rot][0 if what == "speed" else 1]
+    passed = pct <= allowed
+    msg = (
+        f"approach_limits: {axis} setpoint {what} {val:.4f} {unit} at t={t:.3f} s in an "
+        f"approach move = {pct:.1f}% of its {bound:g} {unit} {'<=' if passed else '>'} "
+        f"{allowed:g}%"
+    )
+    return result(check, pct, allowed, "%", passed, msg, t_s=t)
+
+
 def _setpoint_message(record: RunRecord, axis: str) -> str:
     node = {"handle_x": "X", "handle_z": "Z", "handle_phi": "Phi"}[axis.split(".")[1]]
     side = axis.split(".")[0].capitalize()
@@ -323,6 +464,22 @@ register(
         ),
         setpoint_limits,
         lambda p: ("REQ-ROM-003", "REQ-ROM-004", "REQ-ROM-005"),
+        implicit=True,
+    ),
+    CheckKind.limited(
+        "setpoint_feedforward",
+        obj("REQ-ROM-006: each setpoint's VelocityFF is its positions' rate", max_pct=_POS),
+        setpoint_feedforward,
+        "REQ-ROM-006",
+        "max_pct",
+        implicit=True,
+    ),
+    CheckKind.limited(
+        "approach_limits",
+        obj("REQ-MOT-009: approach moves within their speed and acceleration", max_pct=_POS),
+        approach_limits,
+        "REQ-MOT-009",
+        "max_pct",
         implicit=True,
     ),
 )

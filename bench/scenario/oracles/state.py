@@ -65,8 +65,9 @@ def final_state(record: RunRecord, check: Check) -> CheckResult:
 
 
 def state_machine(record: RunRecord, check: Check) -> CheckResult:
-    """No Controller_State with a state, mode or fault outside the DBC's tables, and no state
-    change the session state machine does not have (REQ-PROT-006's transitions)."""
+    """No Controller_State with a state, mode or fault outside the DBC's tables, a fault code in
+    a state that has none, a mode where no session runs, and no state change the session state
+    machine does not have (REQ-PROT-006's transitions)."""
     tl = record.timeline
     if not len(tl):
         return not_judged(check, "state_machine: no Controller_State frame received", "frames")
@@ -83,6 +84,8 @@ def state_machine(record: RunRecord, check: Check) -> CheckResult:
                 bad.append((t, f"{enum.__name__} {v} is in no DBC table"))
         if fc != int(FaultCode.NONE) and st in _NO_FAULT:
             bad.append((t, f"{state_name(st)} with fault {_name(FaultCode, fc)}"))
+        if md != int(Mode.NONE) and st in _NO_MODE:
+            bad.append((t, f"{state_name(st)} in mode {_name(Mode, md)} (no session runs)"))
         if i and st in State._value2member_map_:
             prev = int(tl.state[i - 1])
             known = prev in State._value2member_map_
@@ -116,6 +119,9 @@ def state_machine(record: RunRecord, check: Check) -> CheckResult:
 
 #: states whose fault code must be none (RESET clears it; a stop toward fault may carry it)
 _NO_FAULT = frozenset(int(s) for s in (State.IDLE, State.SETUP, State.READY, State.RUNNING))
+#: states whose mode must be none: no session runs (a session's mode is reported while it runs
+#: and stops, and may stay in fault or estop_latched, where it tells what was cut short)
+_NO_MODE = frozenset(int(s) for s in (State.IDLE, State.SETUP, State.READY))
 
 #: state changes only a console command makes: the command the controller must have accepted
 #: since the state before it began (a RESET to leave a latch, a SETUP, a START, ...)

@@ -1,7 +1,8 @@
 """The tail stage (lateral-bend correction): bend angle, hold time, lost steps.
 
 - ``bend_angle`` (REQ-BEND-001): every hold beyond half the target is within the limit of
-  +target or -target (the session's BendAngle unless the check gives ``target_deg``);
+  +target or -target (the session's BendAngle unless the check gives ``target_deg``), and the
+  stage is back at 0 when the session reports ready (at its end or after a STOP);
 - ``bend_hold`` (REQ-BEND-002): each hold lasts the session's HoldTime;
 - ``lost_steps`` (REQ-BEND-003): the stepper's reported angle against the stage's true angle.
 """
@@ -144,13 +145,17 @@ def bend_angle(record: RunRecord, check: Check) -> CheckResult:
     if back is not None and abs(back[1]) * DEG > tol:
         msg += (f"; when the session ended (ready at t={back[0]:.3f} s) the stage stood at "
                 f"{back[1] * DEG:.3f} deg, not back at 0")  # fmt: skip
+    elif back is not None:
+        msg += f"; back at {back[1] * DEG:.3f} deg when ready at t={back[0]:.3f} s"
     return result(check, err, tol, "deg", passed, msg, t_s=start)
 
 
 def _back_at_zero(record: RunRecord) -> tuple[float, float] | None:
-    """(time, stage angle) when an accepted bend session that ran to its end reported ready."""
+    """(time, stage angle) when an accepted bend session first reported ready after it ran:
+    at its end or after a STOP (not after a fault or an e-stop, which leave the stage where
+    it stood)."""
     sessions = _bend_sessions(record)
-    if len(sessions) != 1 or _interrupted(record, float(sessions[0]["t"])) is not None:
+    if len(sessions) != 1:
         return None
     tl = record.timeline
     t0 = float(sessions[0]["t"])
@@ -159,6 +164,9 @@ def _back_at_zero(record: RunRecord) -> tuple[float, float] | None:
         return None
     ready = np.flatnonzero((tl.t_s > tl.t_s[run[0]]) & (tl.state == int(State.READY)))
     if not ready.size:
+        return None
+    between = tl.state[run[0] : ready[0]]
+    if np.isin(between, [int(State.FAULT), int(State.ESTOP_LATCHED)]).any():
         return None
     t = float(tl.t_s[ready[0]])
     i = min(int(np.searchsorted(record.t_s, t)), len(record.t_s) - 1)

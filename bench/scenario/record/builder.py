@@ -165,6 +165,10 @@ class RecordBuilder:
         self._events: list[Event] = []
         self._frames: dict[str, list[float]] = {}
         self._frames_tx: dict[str, list[float]] = {}
+        #: the handle force frames the bench's sensors sent: side -> [t_s, fx, fz] per frame
+        self._force_tx: dict[str, list[tuple[float, float, float]]] = {}
+        self._force_msgs: dict[int, tuple[str, Any]] = {}  # frame id -> (side, view)
+        self._codec: Any = None
         self._commands: dict[str, list[tuple[float, int, float, float]]] = {}
         self._rejections: list[Rejection] = []
         self._rx_rejected: Counter[str] = Counter()
@@ -199,9 +203,13 @@ class RecordBuilder:
 
         self._views = Views(binding)
         codec = codec or binding.codec
+        self._codec = codec
         self.protocol_dbc = tuple(codec.protocol_version)
         for spec in codec.messages:
             self._names[spec.frame_id] = spec.name
+            view = self._views.view(spec.name)
+            if view is not None and view.group == "reading" and view.device.endswith(".force"):
+                self._force_msgs[spec.frame_id] = (view.device.split(".")[0], view)
             if spec.cycle_s:
                 self.cycle_s[spec.name] = float(spec.cycle_s)
             send_type = getattr(spec.dbc, "send_type", None)
@@ -377,6 +385,16 @@ class RecordBuilder:
         name = self._names.get(msg.arbitration_id)
         if name is not None:
             self._frames_tx.setdefault(name, []).append(float(t_s))
+        force = self._force_msgs.get(msg.arbitration_id)
+        if force is not None:
+            side, view = force
+            try:
+                v = view.values(self._codec.decode(msg.arbitration_id, msg.data).values)
+            except Exception:  # a frame the bench corrupted on purpose: not a reading
+                return
+            self._force_tx.setdefault(side, []).append(
+                (float(t_s), float(v.get("fx", math.nan)), float(v.get("fz", math.nan)))
+            )
 
     def rx_stats(self, stats: Any) -> None:
         """Totals of a :class:`bench.canbus.port.RxStats` (rejected frames by kind)."""
@@ -445,8 +463,18 @@ class RecordBuilder:
         if fault.for_s is not None:
             self.event(t_s + fault.for_s, BUS_FAULT_END, f"{fault.kind} {what} ends", **info)
 
-    def drive_fault(self, t_s: float, axis: str, status_message: str | None = None) -> None:
-        info = {"axis": axis, **({"status_message": status_message} if status_message else {})}
+    def drive_fault(
+        self,
+        t_s: float,
+        axis: str,
+        status_message: str | None = None,
+        for_s: float | None = None,
+    ) -> None:
+        info: dict[str, Any] = {"axis": axis}
+        if status_message:
+            info["status_message"] = status_message
+        if for_s is not None:
+            info["for_s"] = for_s  # no FaultReset clears it before t_s + for_s
         self.event(t_s, DRIVE_FAULT, f"drive fault on {axis}", **info)
 
     # -- the record -----------------------------------------------------------------------
@@ -549,6 +577,10 @@ class RecordBuilder:
             replies=list(self._replies),
             commands=commands,
             frames_tx={k: np.asarray(v, dtype=np.float64) for k, v in self._frames_tx.items()},
+            force_frames={
+                k: np.asarray(v, dtype=np.float64).reshape(-1, 3)
+                for k, v in self._force_tx.items()
+            },
             setup=setup,
             true_arm=self.true_arm,
             patient_model=self.patient_model,

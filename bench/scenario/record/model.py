@@ -325,6 +325,9 @@ class RunRecord:
     #: what the controller commanded each servo axis and the tail stage ("tail.bend")
     commands: dict[str, CommandSeries] = field(default_factory=dict)
     frames_tx: dict[str, FloatArray] = field(default_factory=dict)  # bench-side send times
+    #: the handle force frames the bench's sensors sent, what the firmware read: side ->
+    #: (K, 3) [t_s, Fx, Fz] (N, machine frame, the signals' 0.1 N steps)
+    force_frames: dict[str, FloatArray] = field(default_factory=dict)
     setup: SetupRecord | None = None
     #: the patient in the plant, when it differs from ``arm`` (None: the same)
     true_arm: ArmModel | None = None

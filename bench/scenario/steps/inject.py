@@ -89,8 +89,12 @@ class BusFaultStep(InjectStep):
 
 @dataclass(frozen=True)
 class DriveFaultStep(InjectStep):
+    """The axis's node goes to FAULT; ``for_s``: no FaultReset clears it for that long (a
+    broken drive; None: the first FaultReset does)."""
+
     event: ClassVar[str] = "drive_fault"
     axis: str = ""
+    for_s: float | None = None
 
 
 BUS_FAULT = {
@@ -163,7 +167,8 @@ BUS_FAULT = {
 SCHEMA = {
     "type": "object",
     "additionalProperties": False,
-    "description": "inject one event: estop, heartbeat_loss (with for_s), bus_fault or drive_fault",
+    "description": "inject one event: estop, heartbeat_loss (with for_s), bus_fault or drive_fault "
+    "(with for_s)",
     "properties": {
         "estop": {"enum": list(ESTOP_ACTIONS), "description": "press or release the e-stop button"},
         "heartbeat_loss": {
@@ -174,7 +179,8 @@ SCHEMA = {
         "for_s": {
             "type": "number",
             "exclusiveMinimum": 0,
-            "description": "heartbeat_loss: how long (default: to the end of the run)",
+            "description": "heartbeat_loss: how long (default: to the end of the run); "
+            "drive_fault: how long no FaultReset clears it (default: the first one does)",
         },
         "bus_fault": {"$ref": "#/$defs/bus_fault"},
         "drive_fault": {"$ref": "#/$defs/axis"},
@@ -191,9 +197,10 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
             f"an inject step injects exactly one event ({', '.join(EVENTS)}); got {got}", *kp
         )
     event = events[0]
-    if "for_s" in body and event != "heartbeat_loss":
+    if "for_s" in body and event not in ("heartbeat_loss", "drive_fault"):
         raise ctx.err(
-            "for_s here only goes with heartbeat_loss (a bus_fault has its own for_s)",
+            "for_s here only goes with heartbeat_loss and drive_fault (a bus_fault has its own "
+            "for_s)",
             *kp,
             "for_s",
         )
@@ -206,7 +213,7 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
         axis = str(body["drive_fault"])
         if axis not in ALL_AXES:  # the schema's enum says the same; this is the truth
             raise ctx.err(f"unknown axis '{axis}'", *kp, "drive_fault")
-        return DriveFaultStep(i, line, axis=axis)
+        return DriveFaultStep(i, line, axis=axis, for_s=opt_float(body.get("for_s")))
     return BusFaultStep(i, line, fault=_bus_fault(ctx, body["bus_fault"], (*kp, "bus_fault")))
 
 
@@ -286,9 +293,11 @@ def run(r: ScenarioRun, step: InjectStep) -> None:
         rig.inject_bus_fault(step.fault.fault_spec(now))
         b.bus_fault(now, step.fault, **_about(rig, step.fault))
     elif isinstance(step, DriveFaultStep):
-        rig.fault_drive(step.axis)
+        rig.fault_drive(step.axis, for_s=step.for_s)
         device = "setup" if step.axis.startswith("setup.") else step.axis
-        b.drive_fault(now, step.axis, status_message=rig.views.message(device, "status"))
+        b.drive_fault(
+            now, step.axis, status_message=rig.views.message(device, "status"), for_s=step.for_s
+        )
 
 
 def _about(rig: Any, fault: BusFault) -> dict[str, Any]:
