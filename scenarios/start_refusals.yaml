@@ -4,7 +4,8 @@
 # START before SETUP (not_set_up), a START with no mode and a lateral bend of 0 deg
 # (bad_parameter), that STOP during SETUP returns to idle at once, SETUP and another
 # START while a session runs (not_in_this_state, the session going on), answering each with its
-# reason, and that a valid START runs.
+# reason, that a valid START runs, and that a START whose range of motion lies outside the
+# machine's (a console may send one) is refused with bad_parameter.
 name: start_refusals
 description: >-
   START is refused before SETUP, without a mode and with a bend of 0 deg, each with its reason;
@@ -38,5 +39,13 @@ steps:
   - wait: {for_s: 1}
   - hmi: {command: stop}
   - wait: {until: ready, timeout_s: 5}
+  - hmi:
+      command: start
+      mode: passive_sync
+      speed: 1.0
+      rom_deg: {shoulder: [140, 160]}  # the machine's shoulder: 51-135 deg
+      unchecked: true
+  - expect: {reject: bad_parameter, within_ms: 100, verifies: [REQ-MOT-007]}
+  - expect: {state: ready}
 checks:
   - final_state: {state: ready, fault: none}

@@ -133,3 +133,8 @@ equivalent:
       is an unsigned 4-bit signal with the DBC range [0|4], and the controller's port drops a
       frame whose value is out of range before _on_session reads it, so no raw value above 4
       ever reaches _answer
+  - id: reference.py:ReferenceController.__init__:const:cf134f
+    reason: >-
+      the tail stepper's last reported state before its first status frame (0 -> -1): the
+      state is only ever compared with StepperState.FAULT (is a FaultReset due), which neither
+      value is, and the first TailStepper_Status overwrites it

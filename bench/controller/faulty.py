@@ -302,6 +302,20 @@ class SetupWaitsForStuckDrive(ReferenceController):
             super()._await_drives(now)
 
 
+class RomIgnoredInSync(ReferenceController):
+    """Plans a synchronous crawl on the machine's ranges, not the session's range of motion (the
+    ROM applied in alternating mode only)."""
+
+    def _crawl_plan(self, mode: Mode) -> CrawlPlan:
+        if mode is not Mode.PASSIVE_SYNC or not self.hmi.rom:
+            return super()._crawl_plan(mode)
+        rom, self.hmi.rom = self.hmi.rom, {}
+        try:
+            return super()._crawl_plan(mode)
+        finally:
+            self.hmi.rom = rom
+
+
 class TelemetrySidesSwapped(ReferenceController):
     """Reports the right handle's tracking error as the left's and the left's as the right's."""
 
@@ -696,6 +710,7 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "approach_stop_stalls": ApproachStopStalls,
     "telemetry_sides_swapped": TelemetrySidesSwapped,
     "feedforward_sign_z": FeedForwardSignZ,
+    "rom_ignored_in_sync": RomIgnoredInSync,
     "reply_only_after_command": ReplyOnlyAfterCommand,
     "setup_waits_for_stuck_drive": SetupWaitsForStuckDrive,
     "peak_force_not_reset": PeakForceNotReset,

@@ -58,6 +58,8 @@ CASES = [
     ("slow_setpoints", SYNC, "cycle_times", "Setpoint"),
     ("hasty_approach", "scenarios/setup_targets.yaml", "approach_limits", "in an approach move"),
     ("feedforward_sign_z", SYNC, "setpoint_feedforward", "handle_z VelocityFF"),
+    ("rom_ignored_in_sync", "scenarios/sessions_restart.yaml", "crawl_start",
+     "never reached the session's start pose"),
     ("reply_only_after_command", "scenarios/command_refusals.yaml", "cycle_times",
      "first sent more than a cycle after the controller's first frame: Controller_CommandReply"),
     ("setup_waits_for_stuck_drive", "scenarios/drive_fault_persists.yaml", "expect",

@@ -578,8 +578,7 @@ class RecordBuilder:
             commands=commands,
             frames_tx={k: np.asarray(v, dtype=np.float64) for k, v in self._frames_tx.items()},
             force_frames={
-                k: np.asarray(v, dtype=np.float64).reshape(-1, 3)
-                for k, v in self._force_tx.items()
+                k: np.asarray(v, dtype=np.float64).reshape(-1, 3) for k, v in self._force_tx.items()
             },
             setup=setup,
             true_arm=self.true_arm,

@@ -47,6 +47,8 @@ class HmiStep(Step):
     bend_rad: float | None = None
     hold_s: float | None = None
     resistance: float | None = None
+    #: a START meant to be refused, its values not checked against the machine's ranges
+    unchecked: bool = False
 
 
 SCHEMA = {
@@ -97,6 +99,11 @@ SCHEMA = {
             "maximum": 1,
             "description": "resistance level 0..1 (active mode)",
         },
+        "unchecked": {
+            "type": "boolean",
+            "description": "a START meant to be refused: rom_deg and bend_deg are not checked "
+            "against the machine's ranges (only against what the DBC can carry)",
+        },
     },
 }
 
@@ -104,8 +111,9 @@ SCHEMA = {
 def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp: KeyPath) -> Step:
     command = Command[str(body["command"]).upper()]
     mode = enum_value(Mode, body.get("mode"))
+    unchecked = bool(body.get("unchecked", False))
     if command is not Command.START:
-        for key in SESSION_KEYS:
+        for key in (*SESSION_KEYS, "unchecked"):
             if key in body:
                 raise ctx.err(f"'{key}' only goes with command 'start'", *kp, key)
     for key, needed in ONLY.items():
@@ -114,10 +122,10 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
             raise ctx.err(
                 f"'{key}' only goes with mode '{needed.name.lower()}' (mode is {have})", *kp, key
             )
-    rom = _rom(ctx, body["rom_deg"], (*kp, "rom_deg")) if "rom_deg" in body else None
+    rom = _rom(ctx, body["rom_deg"], (*kp, "rom_deg"), unchecked) if "rom_deg" in body else None
     b = si(body)
     bend = b.get("bend_rad")
-    if bend is not None:
+    if bend is not None and not unchecked:
         r = ctx.device.machine.tail.bend_rad
         if not r.contains(bend):
             raise ctx.err(
@@ -138,6 +146,7 @@ def parse(ctx: ParseContext, i: int, line: int | None, body: dict[str, Any], kp:
         bend_rad=bend,
         hold_s=opt_float(b.get("hold_s")),
         resistance=opt_float(b.get("resistance")),
+        unchecked=unchecked,
     )
 
 
@@ -160,7 +169,9 @@ def _check_protocol_range(ctx: ParseContext, body: dict[str, Any], kp: KeyPath) 
             )
 
 
-def _rom(ctx: ParseContext, table: dict[str, list[float]], kp: KeyPath) -> RangeOfMotion:
+def _rom(
+    ctx: ParseContext, table: dict[str, list[float]], kp: KeyPath, unchecked: bool = False
+) -> RangeOfMotion:
     machine = ctx.device.kinematics.joint_ranges_rad
     out: dict[str, Range] = {}
     for joint, (lo, hi) in table.items():
@@ -168,7 +179,8 @@ def _rom(ctx: ParseContext, table: dict[str, list[float]], kp: KeyPath) -> Range
             raise ctx.err(f"range min {lo} >= max {hi}", *kp, joint)
         limit: Range = getattr(machine, joint)
         r = Range(math.radians(lo), math.radians(hi))
-        if not (limit.contains(r.min, 1e-9) and limit.contains(r.max, 1e-9)):
+        inside = limit.contains(r.min, 1e-9) and limit.contains(r.max, 1e-9)
+        if not inside and not unchecked:
             raise ctx.err(
                 f"[{lo:g}, {hi:g}] deg outside the machine's {joint} range "
                 f"[{math.degrees(limit.min):g}, {math.degrees(limit.max):g}] deg",
@@ -192,7 +204,8 @@ def run(r: ScenarioRun, step: HmiStep) -> None:
     if step.command is Command.START:
         if rom is not None:
             r.console.set_rom(rom)
-        r.builder.set_rom(rom)
+        if not step.unchecked:  # a START meant to be refused predicts no session
+            r.builder.set_rom(rom)
     sent = r.console.command(
         step.command,
         mode=step.mode,
