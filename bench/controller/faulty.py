@@ -316,6 +316,14 @@ class RomIgnoredInSync(ReferenceController):
             self.hmi.rom = rom
 
 
+class NoForcePlausibility(ReferenceController):
+    """Leaves out REQ-SAFE-013's force plausibility: a passive crawl runs on whatever the
+    handle force says about the arm, stopped only by the 150 N cap."""
+
+    def _force_plausibility(self, now: float) -> None:
+        return
+
+
 class TelemetrySidesSwapped(ReferenceController):
     """Reports the right handle's tracking error as the left's and the left's as the right's."""
 
@@ -711,6 +719,7 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "telemetry_sides_swapped": TelemetrySidesSwapped,
     "feedforward_sign_z": FeedForwardSignZ,
     "rom_ignored_in_sync": RomIgnoredInSync,
+    "no_force_plausibility": NoForcePlausibility,
     "reply_only_after_command": ReplyOnlyAfterCommand,
     "setup_waits_for_stuck_drive": SetupWaitsForStuckDrive,
     "peak_force_not_reset": PeakForceNotReset,

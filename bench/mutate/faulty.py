@@ -121,6 +121,7 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "ready_early": ("scenarios/active.yaml", "setup.start_pose"),
     "hasty_approach": ("scenarios/setup_targets.yaml", "approach_limits"),
     "rom_ignored_in_sync": ("scenarios/sessions_restart.yaml", "crawl_start"),
+    "no_force_plausibility": ("scenarios/forearm_entered_too_long.yaml", "expect"),
     "feedforward_sign_z": ("scenarios/passive_sync.yaml", "setpoint_feedforward"),
     "reply_only_after_command": ("scenarios/command_refusals.yaml", "cycle_times"),
     "setup_waits_for_stuck_drive": ("scenarios/drive_fault_persists.yaml", "expect"),

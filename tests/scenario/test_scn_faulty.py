@@ -58,6 +58,8 @@ CASES = [
     ("slow_setpoints", SYNC, "cycle_times", "Setpoint"),
     ("hasty_approach", "scenarios/setup_targets.yaml", "approach_limits", "in an approach move"),
     ("feedforward_sign_z", SYNC, "setpoint_feedforward", "handle_z VelocityFF"),
+    ("no_force_plausibility", "scenarios/forearm_entered_too_long.yaml", "expect",
+     "expected fault"),
     ("rom_ignored_in_sync", "scenarios/sessions_restart.yaml", "crawl_start",
      "never reached the session's start pose"),
     ("reply_only_after_command", "scenarios/command_refusals.yaml", "cycle_times",
