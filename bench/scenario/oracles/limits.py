@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -36,7 +37,6 @@ from bench.scenario.oracles.common import (
     obj,
     result,
     sides_of,
-    states_at,
     states_at_samples,
 )
 from bench.scenario.record import SERVO_AXES, RunRecord
@@ -183,7 +183,7 @@ def setpoint_limits(record: RunRecord, check: Check) -> list[CheckResult]:
         scale = 1e3 if j < 2 else DEG
         if beyond[i] > 0 and (travel_worst is None or beyond[i] * scale > travel_worst[0]):
             travel_worst = (float(beyond[i] * scale), axis, float(c.t_s[on][i]), float(p[i]))
-        for ts, x, _, _ in _enabled_runs(record, axis):
+        for ts, x, _ in _enabled_runs(record, axis):
             if len(ts) < 3:
                 continue
             dt = np.diff(ts)
@@ -263,25 +263,25 @@ def setpoint_limits(record: RunRecord, check: Check) -> list[CheckResult]:
 
 
 def _enabled_runs(
-    record: RunRecord, axis: str, keep: Any = None
-) -> list[tuple[Any, Any, Any, float]]:
+    record: RunRecord, axis: str, keep: Callable[[Any], Any] | None = None
+) -> list[tuple[Any, Any, Any]]:
     """(times, positions, VelocityFF) of each stretch of enabled setpoints of ``axis`` (frames
-    at most SETPOINT_GAP_CYCLES apart; ``keep``: a further mask of the frames), and the cycle.
-    On the wall clock each frame stands for one of the firmware's cycles, as a drive takes it
-    (the bench stamps frames when it polls, late and in bursts on a busy host)."""
+    at most SETPOINT_GAP_CYCLES apart; ``keep``: a further mask, of the frames' times). On the
+    wall clock each frame stands for one of the firmware's cycles, as a drive takes it (the
+    bench stamps frames when it polls, late and in bursts on a busy host)."""
     c = record.commands.get(axis)
     if c is None or not len(c):
         return []
     on = c.command == int(DriveCommand.ENABLE_OPERATION)
     if keep is not None:
-        on = on & keep
+        on = on & keep(c.t_s)
     cycle = record.cycle_s.get(_setpoint_message(record, axis), 0.005)
     out = []
     for a, b, _ in _stretches(c.t_s, on, cycle):
         ts = c.t_s[a:b]
         if record.clock == "realtime":
             ts = ts[0] + cycle * np.arange(len(ts))
-        out.append((ts, c.position[a:b], c.velocity[a:b], cycle))
+        out.append((ts, c.position[a:b], c.velocity[a:b]))
     return out
 
 
@@ -302,7 +302,7 @@ def setpoint_feedforward(record: RunRecord, check: Check) -> CheckResult:
     judged = 0
     for axis in SERVO_AXES:
         rot, _, _ = _axis_kind(axis)
-        for ts, x, vff, _ in _enabled_runs(record, axis):
+        for ts, x, vff in _enabled_runs(record, axis):
             if len(ts) < 3:
                 continue
             rate = (x[2:] - x[:-2]) / (ts[2:] - ts[:-2])
@@ -326,31 +326,32 @@ def setpoint_feedforward(record: RunRecord, check: Check) -> CheckResult:
     return result(check, pct, allowed, "%", passed, msg, t_s=t)
 
 
-def approach_windows(record: RunRecord, t: Any) -> Any:
-    """Where the firmware moves the handles to a start pose rather than along a crawl: the
-    controller in setup, stopping straight after setup (a STOP during the approach), and each
-    crawl session from its accepted START until the arms first reach its start pose (the whole
-    session when they never do)."""
-    st = states_at(record, t)
-    on = st == int(State.SETUP)
+def approach_windows(record: RunRecord) -> Callable[[Any], Any]:
+    """Where the firmware moves the handles to a start pose rather than along a crawl, as a
+    mask of times: the controller in setup, stopping straight after setup (a STOP during the
+    approach), and each crawl session from its accepted START until the arms first reach its
+    start pose (the whole session when they never do)."""
     tl = record.timeline
-    stopping = np.flatnonzero(tl.state == int(State.STOPPING))
-    for i in stopping:
-        if i > 0 and tl.state[i - 1] == int(State.SETUP):
-            j = i
-            while j < len(tl) and tl.state[j] == int(State.STOPPING):
-                j += 1
-            end = tl.t_s[j] if j < len(tl) else math.inf
-            on |= (t >= tl.t_s[i]) & (t < end)
+    entries = tl.state == int(State.SETUP)  # per Controller_State: an approach under way
+    for i in range(1, len(tl)):  # a stop straight after setup, to the stop's end
+        entries[i] |= bool(tl.state[i] == int(State.STOPPING) and entries[i - 1])
+    sessions = []
     for a in record.alignment:
-        t_acc = a.get("t_accepted_s")
-        if t_acc is None:
+        if a.get("t_accepted_s") is None:
             continue
         end = a.get("at_start_s")
         if end is None:
             end = a.get("end_s", math.inf)
-        on |= (t >= float(t_acc)) & (t < float(end))
-    return on
+        sessions.append((float(a["t_accepted_s"]), float(end)))
+
+    def mask(t: Any) -> Any:
+        idx = np.searchsorted(tl.t_s, t, side="right") - 1
+        on = (idx >= 0) & entries[np.clip(idx, 0, None)] if len(tl) else np.zeros(len(t), bool)
+        for t_acc, end in sessions:
+            on |= (t >= t_acc) & (t < end)
+        return on
+
+    return mask
 
 
 def approach_limits(record: RunRecord, check: Check) -> CheckResult:
@@ -367,13 +368,11 @@ def approach_limits(record: RunRecord, check: Check) -> CheckResult:
     k = APPROACH_SPAN_CYCLES
     worst: tuple[float, str, float, str, float] | None = None  # pct, axis, t, what, value
     moved = False
+    approaching = approach_windows(record)
     for axis in SERVO_AXES:
-        c = record.commands.get(axis)
-        if c is None or not len(c):
-            continue
         rot, _, _ = _axis_kind(axis)
         vmax, amax = bounds[rot]
-        for ts, x, _, _ in _enabled_runs(record, axis, approach_windows(record, c.t_s)):
+        for ts, x, _ in _enabled_runs(record, axis, approaching):
             if len(ts) < 2 * k + 1:
                 continue
             h = (ts[2 * k :] - ts[: -2 * k]) / 2.0
