@@ -46,6 +46,7 @@ COMPILED: tuple[str, ...] = (
     "bench.controller.geometry",
     "bench.controller.inputs",
     "bench.controller.limits",
+    "bench.controller.monitor",
     "bench.controller.reference",
     "bench.controller.states",
     "bench.kinematics.session",

@@ -123,7 +123,7 @@ equivalent:
       the setpoint of an axis with neither a setpoint nor a drive position falls back to 0.0:
       without that line it stays NaN, and the codec's clip sends a non-finite value as the
       signal's default, 0 clipped into its range, which is 0.0 for every handle axis
-  - id: reference.py:ReferenceController._force_plausibility:swap:a3bb95
+  - id: monitor.py:plausibility:swap:a3bb95
     reason: >-
       rz - t[3] -> t[3] - rz inside math.hypot: the difference only changes sign, and hypot
       of (a, -b) is hypot of (a, b) exactly

@@ -53,6 +53,7 @@ from bench.controller.inputs import (
     HmiIn,
 )
 from bench.controller.limits import SetpointLimits
+from bench.controller.monitor import Plausibility, Seen, monitor, passive_crawl, plausibility
 from bench.controller.states import (
     Command,
     FaultCode,
@@ -95,7 +96,6 @@ _DRIVE_FAULT = int(DriveState.FAULT)
 _FAULTED_STATES = (State.FAULT, State.ESTOP_LATCHED, State.BOOT)  # every drive commanded off
 #: a node left in its fault is reset before the machine is set up again, never during a session
 _RESETTING_STATES = (State.IDLE, State.SETUP)
-_ENABLED_STATES = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
 
 
 Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
@@ -158,9 +158,13 @@ class ReferenceController:
         self._cycle_ns = to_ns(self.cfg.period_s)
         self._lost_logged: set[str] = set()
         self._over_cap = False  # the last cycle saw a handle force above the cap, moving
+        self._boot_warned = False  # the slow boot was logged
         #: REQ-SAFE-013: the handle forces at the crawl's start, and since when they are off
-        self._plausible_tare: tuple[float, float, float, float] | None = None
-        self._implausible_since: float | None = None
+        self._plausible = Plausibility()
+        self._stop_pending = False  # a monitor stop began this cycle: ramp it in _control
+        self._setup_wait_t: float | None = None  # when SETUP began waiting for drives in FAULT
+        #: the tail's way back to 0 after a stopped bend: (start angle, start time, duration)
+        self._bend_return: tuple[float, float, float] | None = None
         self.limits = SetpointLimits(self.device, self.cfg)
         #: the messages sent at their own cycle, after the setpoints: (name, values, cycle ns)
         self._cyclic: list[tuple[str, Callable[[], dict[str, float]], int]] = [
@@ -552,91 +556,62 @@ class ReferenceController:
         return now - self.cfg.period_s
 
     # ---------------------------------------------------------------------------- monitor
+    def _seen(self, now: float) -> Seen:
+        """What the monitor reads this cycle (see :mod:`bench.controller.monitor`)."""
+        drives = self.drives
+        return Seen(
+            now=now,
+            up_s=now - self.start_t,
+            estop=self.estop,
+            booted=self.setup_meas is not None,
+            heartbeat_t=self.heartbeat_t,
+            nodes=NODES,
+            hmi_t=self.hmi_t,
+            status_t={axis: d.status_t for axis, d in drives.items()},
+            drive_state={axis: d.state for axis, d in drives.items()},
+            drive_fault={axis: d.fault for axis, d in drives.items()},
+            drive_fault_state=_DRIVE_FAULT,
+            setup_waiting=self._setup_wait_t is not None,
+            force_N=max(self._force_N(f) for f in self.force.values()),
+            over_cap=self._over_cap,
+        )
+
     def _monitor(self, now: float) -> None:
-        sm = self.sm
-        if self.estop and sm.state is not State.ESTOP_LATCHED:
-            log.warning("controller: e-stop at %.3f s", now)
-            sm.event(SessionEvent.ESTOP_PRESSED)
-        elif not self.estop and sm.estop_pressed:
-            sm.event(SessionEvent.ESTOP_RELEASED)
-        up = now - self.start_t
-        if sm.state is State.BOOT:
-            if all(n in self.heartbeat_t for n in NODES) and self.setup_meas is not None:
-                sm.event(SessionEvent.BOOT_DONE)
-            elif up > self.cfg.boot_timeout_s and not self._boot_warned:
-                missing = [n for n in NODES if n not in self.heartbeat_t]
-                log.warning("controller: still booting, silent nodes: %s", ", ".join(missing))
+        """Apply :func:`~bench.controller.monitor.monitor` to this cycle's inputs."""
+        out = monitor(self.sm, self._seen(now), self.cfg)
+        self.sm = out.sm
+        self._over_cap = out.over_cap
+        if out.force_N is not None:
+            self.peak_force = max(self.peak_force, out.force_N)
+        for f in out.found:
+            if f.kind == "estop":
+                log.warning("controller: e-stop at %.3f s", now)
+            elif f.kind == "boot_slow" and not self._boot_warned:
+                log.warning("controller: still booting, silent nodes: %s", f.what)
                 self._boot_warned = True
-            return
-        if sm.state in (State.FAULT, State.ESTOP_LATCHED):
-            return
-        if self.hmi_t is not None and now - self.hmi_t > self.cfg.hmi_timeout_s:
-            self._lost("HMI heartbeat", now)
-            sm.fail(FaultCode.HMI_HEARTBEAT)
-        for node in NODES:
-            last = self.heartbeat_t.get(node)
-            if last is not None and now - last > self.cfg.node_timeout_s:
-                self._lost(f"{node} heartbeat", now)
-                sm.fail(FaultCode.DRIVE_HEARTBEAT)
-        waiting = self._setup_wait_t is not None and sm.state is State.SETUP
-        for axis, d in self.drives.items():
-            late = d.status_t is not None and now - d.status_t > self.cfg.status_timeout_s
-            if late and sm.moving:
-                self._lost(f"{axis} status", now)
-                sm.fail(FaultCode.DRIVE_HEARTBEAT)
-            if d.state == _DRIVE_FAULT and sm.state in _ENABLED_STATES and not waiting:
-                log.error("controller: %s in FAULT (code %d)", axis, d.fault)
-                sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
-        peak = max(self._force_N(f) for f in self.force.values())
-        self.peak_force = max(self.peak_force, peak)
-        over = peak > self.cfg.force_cap_N and sm.moving
-        if over:
-            if not self._over_cap:  # once per excursion, not every cycle of the stop
-                log.warning("controller: handle force %.1f N over the cap at %.3f s", peak, now)
-            sm.fail(FaultCode.FORCE_CAP)
-        self._over_cap = over
+            elif f.kind == "lost":
+                self._lost(f.what, now)
+            elif f.kind == "drive_fault":
+                log.error("controller: %s in FAULT (code %d)", f.what, int(f.value))
+            elif f.kind == "force_cap":
+                log.warning("controller: handle force %.1f N over the cap at %.3f s", f.value, now)
 
     def _force_N(self, f: tuple[float, float]) -> float:
         """The magnitude of a handle's force (Fx, Fz) that the cap limits."""
         return math.hypot(f[0], f[1])
 
     def _force_plausibility(self, now: float) -> None:
-        """REQ-SAFE-013: the handle force against what the entered chain predicts.
-
-        In a passive crawl the machine carries a relaxed arm along the path the entered chain
-        gives: if that chain is the patient's, the arm follows without strain and the handle
-        force stays near its value at the crawl's start (the arm's weight, which changes little
-        along the path). A force that departs from it by more than ``plausible_force_N`` for
-        ``plausible_force_s`` means the arm does not fit the path (entered lengths wrong, a
-        joint at the end of its range, spasticity): a controlled stop, then fault force_cap.
-        """
+        """REQ-SAFE-013 (:func:`~bench.controller.monitor.plausibility`): a controlled stop,
+        then fault force_cap, when the passive crawl's handle force leaves its start value."""
         sm = self.sm
-        plan = self.plan
-        crawling = (sm.state is State.RUNNING and plan is not None and now >= self.plan_t0
-                    and sm.mode in (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING))  # fmt: skip
-        if not crawling:
-            self._plausible_tare, self._implausible_since = None, None
-            return
+        crawling = passive_crawl(sm.state, sm.mode, self.plan is not None, now >= self.plan_t0)
         (lx, lz), (rx, rz) = self.force["left"], self.force["right"]
-        if self._plausible_tare is None:
-            self._plausible_tare = (lx, lz, rx, rz)
-            return
-        t = self._plausible_tare
-        off = max(math.hypot(lx - t[0], lz - t[1]), math.hypot(rx - t[2], rz - t[3]))
-        if off <= self.cfg.plausible_force_N:
-            self._implausible_since = None
-            return
-        if self._implausible_since is None:
-            self._implausible_since = now
-        if now - self._implausible_since >= self.cfg.plausible_force_s - 1e-9:
-            problem = (
-                f"handle force {off:.1f} N off its value at the crawl's start for "
-                f"{now - self._implausible_since:.2f} s: the arm does not fit the entered chain"
-            )
+        self._plausible = plausibility(self._plausible, crawling, (lx, lz, rx, rz), now, self.cfg)
+        problem = self._plausible.problem
+        if problem:
             log.warning("controller: %s at %.3f s", problem, now)
             self.errors.append(problem)
             sm.fail(FaultCode.FORCE_CAP)
-            self._plausible_tare, self._implausible_since = None, None
 
     def _lost(self, what: str, now: float) -> None:
         """Log a lost heartbeat or status once, not every cycle it stays lost."""
@@ -689,11 +664,6 @@ class ReferenceController:
             self.setpoints, self.setpoint_vel = pos, vel
         elif sm.state is State.READY or (sm.state is State.RUNNING and self.bend is not None):
             self.setpoint_vel = np.zeros(6)  # hold where the last motion ended
-
-    _stop_pending = False
-    _boot_warned = False
-    _setup_wait_t: float | None = None  # when SETUP began waiting for drives left in FAULT
-    _bend_return: tuple[float, float, float] | None = None
 
     def _setup_reached(self) -> bool:
         if self.setup_meas is None:

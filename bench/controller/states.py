@@ -65,6 +65,14 @@ class SessionStateMachine:
         self._stop_target = State.READY
         self._pending_fault = FaultCode.NONE
 
+    def copy(self) -> SessionStateMachine:
+        """A state machine in the same state, changed apart from this one."""
+        other = SessionStateMachine()
+        other.state, other.mode, other.fault = self.state, self.mode, self.fault
+        other.estop_pressed = self.estop_pressed
+        other._stop_target, other._pending_fault = self._stop_target, self._pending_fault
+        return other
+
     # -- HMI commands ---------------------------------------------------------------------
     def command(self, cmd: Command, mode: Mode = Mode.NONE) -> Outcome:
         refusal = self._refusal(cmd, mode)
