@@ -155,3 +155,24 @@ def test_a_scenario_may_not_loosen_the_overstretch_limit(tmp_path: Path) -> None
     f.write_text(body + "  - overstretch: {max_deg: 10}\n")
     with pytest.raises(ScenarioError, match="looser than REQ-PAT-001's limit 5 deg"):
         load_scenario(f)
+
+
+def test_a_firmware_without_the_plausibility_stop_overstretches_the_patient() -> None:
+    """REQ-PAT-001 and REQ-PAT-002 fail on a firmware, not only on a synthetic record: with the
+    forearm entered 6 cm too long, a firmware that never compares the handle force with the
+    entered chain crawls on and takes the true elbow past both limits; the reference stops."""
+    from bench.scenario.runner import run_scenario
+
+    path = Path(__file__).resolve().parents[2] / "scenarios/forearm_entered_far_too_long.yaml"
+    (scenario,) = load_scenario(path)
+    bad = run_scenario(scenario, firmware="faulty:no_force_plausibility")
+    failed = {c.name: c for c in bad.checks if not c.passed}
+    for side in ("left", "right"):
+        over, moment = failed[f"overstretch.{side}.elbow"], failed[f"passive_moment.{side}.elbow"]
+        assert over.value > 7.0 and "below its lower end" in over.message, over.message
+        assert "entered forearm +60 mm" in over.message and moment.value > 4.5, moment.message
+        assert "REQ-PAT-001" in over.requirements and "REQ-PAT-002" in moment.requirements
+    good = run_scenario(scenario, firmware="reference")
+    assert good.passed, [c.message for c in good.checks if not c.passed]
+    worst = max(c.value for c in good.checks if c.name.startswith("overstretch."))
+    assert worst < 3.0, worst
