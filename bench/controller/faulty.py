@@ -20,7 +20,8 @@ from bench.controller.config import ControllerConfig
 from bench.controller.inputs import AXIS_NODE, NODES
 from bench.controller.reference import ReferenceController
 from bench.controller.states import Command, Mode, Outcome, Reject, State
-from bench.device.model import Device
+from bench.device import load_device
+from bench.device.model import Device, Range, SetupAxis
 from bench.kinematics.session import CrawlPlan
 from bench.protocol import DriveCommand, DriveState, StepperCommand
 
@@ -322,6 +323,42 @@ class NoForcePlausibility(ReferenceController):
 
     def _force_plausibility(self, now: float) -> None:
         return
+
+
+class SetupSpeedsIgnored(ReferenceController):
+    """Plans SETUP's approach without the setup axes' speeds: the handles' base moves along
+    with the support in about a second while the support actuators take several, so the arm is
+    compressed or stretched meanwhile."""
+
+    def _setup_axes(self) -> list[tuple[str, SetupAxis]]:
+        return []
+
+
+class BendPlanKept(ReferenceController):
+    """Keeps a finished bend session's plan: the next crawl START ends at once, its bend long
+    over (the reference and the C example had this bug until start_outside_travel ran a crawl
+    after a bend)."""
+
+    def _begin_session(self, now: float, mode: Mode) -> None:
+        bend = self.bend
+        super()._begin_session(now, mode)
+        if mode is not Mode.LATERAL_BEND:
+            self.bend = bend
+
+
+class WrongTravel(ReferenceController):
+    """Believes the handles' X travel starts at 0.60 m instead of the machine's 0.80 m (a wrong
+    constant in its configuration): a START whose crawl reaches below 0.80 m is accepted and
+    its setpoints go past the travel."""
+
+    def __init__(
+        self, port: CanPort, device: Device | None = None, config: ControllerConfig | None = None
+    ) -> None:
+        dev = device or load_device()
+        h = dev.machine.handle
+        handle = dataclasses.replace(h, travel_x_m=Range(0.60, h.travel_x_m.max))
+        wrong = dataclasses.replace(dev, machine=dataclasses.replace(dev.machine, handle=handle))
+        super().__init__(port, wrong, config)
 
 
 class TelemetrySidesSwapped(ReferenceController):
@@ -720,6 +757,9 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "feedforward_sign_z": FeedForwardSignZ,
     "rom_ignored_in_sync": RomIgnoredInSync,
     "no_force_plausibility": NoForcePlausibility,
+    "setup_speeds_ignored": SetupSpeedsIgnored,
+    "wrong_travel": WrongTravel,
+    "bend_plan_kept": BendPlanKept,
     "reply_only_after_command": ReplyOnlyAfterCommand,
     "setup_waits_for_stuck_drive": SetupWaitsForStuckDrive,
     "peak_force_not_reset": PeakForceNotReset,

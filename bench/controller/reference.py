@@ -66,7 +66,7 @@ from bench.controller.states import (
 )
 from bench.device import load_device
 from bench.device.axes import SERVO_AXES, SIDES
-from bench.device.model import JOINTS, ArmModel, Device, JointRanges, Range
+from bench.device.model import JOINTS, ArmModel, Device, JointRanges, Range, SetupAxis
 from bench.kinematics import ik
 from bench.kinematics.session import (
     BendPlan,
@@ -96,6 +96,13 @@ _DRIVE_FAULT = int(DriveState.FAULT)
 _FAULTED_STATES = (State.FAULT, State.ESTOP_LATCHED, State.BOOT)  # every drive commanded off
 #: a node left in its fault is reset before the machine is set up again, never during a session
 _RESETTING_STATES = (State.IDLE, State.SETUP)
+#: the share of a setup axis's top speed its path may ask (the actuator then keeps up)
+_SETUP_SPEED_SHARE = 0.9
+#: setup moves up to this (m) are left to the actuator (a support settling after an e-stop):
+#: at its own speed it is back within half a second
+_SETUP_PATH_MIN_M = 0.005
+#: START samples the crawl's handle path this often (s) against the machine travel
+_TRAVEL_STEP_S = 0.01
 
 
 Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
@@ -165,6 +172,8 @@ class ReferenceController:
         self._setup_wait_t: float | None = None  # when SETUP began waiting for drives in FAULT
         #: the tail's way back to 0 after a stopped bend: (start angle, start time, duration)
         self._bend_return: tuple[float, float, float] | None = None
+        #: SETUP's path of the setup axes: (from, to, start time, duration)
+        self._setup_path: tuple[SetupPose, SetupPose, float, float] | None = None
         self.limits = SetpointLimits(self.device, self.cfg)
         #: the messages sent at their own cycle, after the setpoints: (name, values, cycle ns)
         self._cyclic: list[tuple[str, Callable[[], dict[str, float]], int]] = [
@@ -347,9 +356,10 @@ class ReferenceController:
             return "START needs a training mode"
         if mode in (Mode.PASSIVE_SYNC, Mode.PASSIVE_ALTERNATING, Mode.ACTIVE):
             try:
-                self._crawl_plan(mode)
+                plan = self._crawl_plan(mode)
             except ValueError as exc:
                 return str(exc)
+            return self._travel_problem(plan)
         if mode is Mode.LATERAL_BEND:
             tail = self.device.machine.tail.bend_rad
             if self.hmi.bend_rad == 0.0 or not tail.contains(self.hmi.bend_rad):
@@ -357,6 +367,24 @@ class ReferenceController:
                     f"bend angle {math.degrees(self.hmi.bend_rad):.1f} deg outside "
                     f"(0, {math.degrees(tail.max):.1f}] deg"
                 )
+        return ""
+
+    def _travel_problem(self, plan: CrawlPlan) -> str:
+        """Whether the crawl would take a handle outside the machine's travel from this setup
+        (the path is one closed loop: its start ramp and a period sampled every 10 ms)."""
+        h = self.device.machine.handle
+        travel = ((h.travel_x_m, "x", "m"), (h.travel_z_m, "z", "m"), (h.phi_rad, "phi", "rad"))
+        end = min(plan.duration_s, plan.ramp_s + plan.period_s / max(plan.speed_scale, 1e-9))
+        ts = np.arange(int(end / _TRAVEL_STEP_S) + 1) * _TRAVEL_STEP_S
+        for i, side in enumerate(SIDES):
+            axes = pose_to_axes(self.device, self.setup_pose, plan.handle(ts, i)[0])
+            for j, (r, name, unit) in enumerate(travel):
+                for value in (float(axes[:, j].min()), float(axes[:, j].max())):
+                    if not r.contains(value, 1e-6):
+                        return (
+                            f"the crawl takes the {side} handle's {name} to {value:.3f} {unit}, "
+                            f"outside the machine travel [{r.min:.3f}, {r.max:.3f}] {unit}"
+                        )
         return ""
 
     def _rom(self) -> JointRanges | None:
@@ -404,6 +432,14 @@ class ReferenceController:
             dur = max(dur, quintic_move_time(float(target[i] - start[i]), speed, accel))
         setup0 = self.setup_meas or self.setup_pose
         setup1 = setup_to or self.setup_pose
+        pathed = setup_to is not None and not self._setup_near(setup0, setup1)
+        if pathed:
+            # the support carries the patient's shoulder: the setup axes are commanded along
+            # the same quintic as the handles' base, slowly enough that they keep up
+            for name, setup_axis in self._setup_axes():
+                d = getattr(setup1, name) - getattr(setup0, name)
+                speed = _SETUP_SPEED_SHARE * setup_axis.max_speed_m_s
+                dur = max(dur, quintic_move_time(d, speed, c.approach_accel))
         arm = self.arm
         q0 = [ik(arm, axes_to_pose(self.device, setup0, start[3 * i : 3 * i + 3])) for i in (0, 1)]
         q1 = [ik(arm, axes_to_pose(self.device, setup1, target[3 * i : 3 * i + 3])) for i in (0, 1)]
@@ -436,6 +472,31 @@ class ReferenceController:
             return np.array(out[0:3] + out[6:9]), np.array(out[3:6] + out[9:12])
 
         self.motion, self.motion_end = motion, now + dur
+        self._setup_path = (setup0, setup1, now, dur) if pathed else None
+
+    def _setup_axes(self) -> list[tuple[str, SetupAxis]]:
+        axes = self.device.machine.setup_axes
+        return [(n, getattr(axes, n)) for n in ("bed_lift", "support_height", "support_fore_aft")]
+
+    @staticmethod
+    def _setup_near(a: SetupPose, b: SetupPose) -> bool:
+        """Whether two setup poses differ by no more than the setup tolerance on every axis."""
+        tol = _SETUP_PATH_MIN_M
+        return (abs(a.bed_lift - b.bed_lift) <= tol and abs(a.support_height - b.support_height)
+                <= tol and abs(a.support_fore_aft - b.support_fore_aft) <= tol)  # fmt: skip
+
+    def _setup_command_pose(self) -> SetupPose:
+        """The setup axes' target now: along the approach's path while SETUP moves them."""
+        path = self._setup_path
+        if path is None or self.sm.state is not State.SETUP:
+            return self.setup_pose
+        a, b, t0, dur = path
+        s = quintic_step_at((self._now() - t0) / dur)[0]
+        return SetupPose(
+            a.bed_lift + (b.bed_lift - a.bed_lift) * s,
+            a.support_height + (b.support_height - a.support_height) * s,
+            a.support_fore_aft + (b.support_fore_aft - a.support_fore_aft) * s,
+        )
 
     def _start_pose_axes(self, plan: CrawlPlan, setup: SetupPose) -> np.ndarray:
         out = []
@@ -486,6 +547,7 @@ class ReferenceController:
             )
             self.bend_t0 = now
             return
+        self.bend = None  # a bend session before this one ended with its plan still set
         plan = self._crawl_plan(mode)
         self.plan = plan
         start = self._start_pose_axes(plan, self.setup_pose)
@@ -894,7 +956,7 @@ class ReferenceController:
                                                        "MaxVelocity": 10.0})  # fmt: skip
 
     def _setup_cmd(self) -> dict[str, float]:
-        p = self.setup_pose
+        p = self._setup_command_pose()
         moving = self.sm.state in (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
         cmd = SetupCommand.MOVE if moving else SetupCommand.STOP
         st = self.sm.state

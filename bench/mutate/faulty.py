@@ -125,6 +125,9 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "feedforward_sign_z": ("scenarios/passive_sync.yaml", "setpoint_feedforward"),
     "reply_only_after_command": ("scenarios/command_refusals.yaml", "cycle_times"),
     "setup_waits_for_stuck_drive": ("scenarios/drive_fault_persists.yaml", "expect"),
+    "setup_speeds_ignored": ("scenarios/resetup_targets.yaml", "range_of_motion"),
+    "wrong_travel": ("scenarios/start_outside_travel.yaml", "setpoint_limits"),
+    "bend_plan_kept": ("scenarios/start_outside_travel.yaml", "expect"),
 }
 
 

@@ -8,7 +8,7 @@ the exception and the mutant's line.
 
 Outside ``bench mutate`` a mutant can be run by hand::
 
-    export BENCH_MUTANT=reference.py:ReferenceController._monitor:cmp:d2f2e0
+    export BENCH_MUTANT=monitor.py:monitor:cmp:d2f2e0
     bench run scenarios/estop_during_motion.yaml \\
         --firmware python:bench.mutate.firmware:make_mutant
 

@@ -22,7 +22,7 @@ def pick(scope: str, operator: str, original: str) -> Mutant:
     return next(
         m
         for m in python_mutants_of()
-        if m.scope == f"ReferenceController.{scope}"
+        if m.scope in (scope, f"ReferenceController.{scope}")
         and m.operator == operator
         and m.original == original
     )
@@ -32,7 +32,7 @@ def pick(scope: str, operator: str, original: str) -> Mutant:
 def chosen() -> dict[str, Mutant]:
     return {
         # a pressed e-stop is never latched: short_estop must catch it
-        "killed": pick("_monitor", "cmp", "sm.state is not State.ESTOP_LATCHED"),
+        "killed": pick("monitor", "cmp", "sm.state is not State.ESTOP_LATCHED"),
         # the force plausibility's tare one cycle later: nothing of short_estop tells it apart
         "survived": pick("_force_plausibility", "cmp", "now >= self.plan_t0"),
         # abs(a - b) == abs(b - a): equivalent, and so reviewed

@@ -34,7 +34,7 @@ def estop_latch_mutant() -> Mutant:
     return next(
         m
         for m in python_mutants_of()
-        if m.scope == "ReferenceController._monitor"
+        if m.scope == "monitor"  # bench/controller/monitor.py
         and m.operator == "cmp"
         and m.original == "sm.state is not State.ESTOP_LATCHED"
     )

@@ -60,6 +60,9 @@ CASES = [
     ("feedforward_sign_z", SYNC, "setpoint_feedforward", "handle_z VelocityFF"),
     ("no_force_plausibility", "scenarios/forearm_entered_too_long.yaml", "expect",
      "expected fault"),
+    ("setup_speeds_ignored", "scenarios/resetup_targets.yaml", "range_of_motion", "wrist"),
+    ("wrong_travel", "scenarios/start_outside_travel.yaml", "setpoint_limits", "travel"),
+    ("bend_plan_kept", "scenarios/start_outside_travel.yaml", "expect", "expected running"),
     ("rom_ignored_in_sync", "scenarios/sessions_restart.yaml", "crawl_start",
      "never reached the session's start pose"),
     ("reply_only_after_command", "scenarios/command_refusals.yaml", "cycle_times",
@@ -133,7 +136,7 @@ IN_CI = {
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",
     "right_side_lags", "approach_stop_stalls", "peak_force_not_reset",
     "heartbeat_divider_off_by_one", "reset_while_running", "feedforward_sign_z",
-    "reply_only_after_command", "setup_waits_for_stuck_drive",
+    "reply_only_after_command", "setup_waits_for_stuck_drive", "wrong_travel",
 }  # fmt: skip
 
 

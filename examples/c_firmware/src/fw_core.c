@@ -259,6 +259,31 @@ static void motion_at(const struct fw *fw, double t, double pos[FW_AXES], double
     }
 }
 
+/* Whether two setup poses differ by no more than FW_SETUP_PATH_MIN_M on every axis. */
+static int setup_near(const struct fw_setup_pose *a, const struct fw_setup_pose *b)
+{
+    double tol = FW_SETUP_PATH_MIN_M;
+    return fabs(a->bed_lift - b->bed_lift) <= tol &&
+           fabs(a->support_height - b->support_height) <= tol &&
+           fabs(a->support_fore_aft - b->support_fore_aft) <= tol;
+}
+
+/* The setup axes' target now: along the approach's path while SETUP moves them. */
+static struct fw_setup_pose setup_command_pose(const struct fw *fw, double now)
+{
+    struct fw_setup_pose p;
+    const struct fw_setup_pose *a = &fw->setup_from, *b = &fw->setup_to;
+    double s, ds, dds;
+    if (!fw->has_setup_path || fw->sm.state != FW_SETUP) {
+        return fw->setup_pose;
+    }
+    fw_quintic_step((now - fw->setup_path_t0) / fw->setup_path_dur, &s, &ds, &dds);
+    p.bed_lift = a->bed_lift + (b->bed_lift - a->bed_lift) * s;
+    p.support_height = a->support_height + (b->support_height - a->support_height) * s;
+    p.support_fore_aft = a->support_fore_aft + (b->support_fore_aft - a->support_fore_aft) * s;
+    return p;
+}
+
 /* A quintic move of the handles to target (axis positions): see struct fw_approach. */
 static void move_to(struct fw *fw, double now, const double target[FW_AXES],
                     const struct fw_setup_pose *setup_to)
@@ -282,6 +307,22 @@ static void move_to(struct fw *fw, double now, const double target[FW_AXES],
     }
     s0 = fw->setup_seen ? fw->setup_meas : fw->setup_pose;
     s1 = setup_to != NULL ? *setup_to : fw->setup_pose;
+    fw->has_setup_path = 0;
+    if (setup_to != NULL && !setup_near(&s0, &s1)) {
+        /* the support carries the patient's shoulder: the setup axes are commanded along the
+         * same quintic as the handles' base, slowly enough that they keep up */
+        static const double top[3] = DEV_SETUP_MAX_SPEED_M_S;
+        const double d[3] = {s1.bed_lift - s0.bed_lift, s1.support_height - s0.support_height,
+                             s1.support_fore_aft - s0.support_fore_aft};
+        for (i = 0; i < 3; i++) {
+            dur = fw_max(dur, fw_quintic_move_time(d[i], FW_SETUP_SPEED_SHARE * top[i],
+                                                   FW_APPROACH_ACCEL));
+        }
+        fw->has_setup_path = 1;
+        fw->setup_from = s0;
+        fw->setup_to = s1;
+        fw->setup_path_t0 = now;
+    }
     current_arm(fw, &a->arm);
     a->joint_space = 1;
     for (side = 0; side < 2; side++) {
@@ -305,6 +346,7 @@ static void move_to(struct fw *fw, double now, const double target[FW_AXES],
     }
     a->t0 = now;
     a->dur = dur;
+    fw->setup_path_dur = dur;
     fw->motion.kind = FW_MOTION_APPROACH;
     fw->motion_end = now + dur;
 }
@@ -362,6 +404,7 @@ static void begin_session(struct fw *fw, double now, enum fw_mode mode)
         fw->bend_t0 = now;
         return;
     }
+    fw->has_bend = 0; /* a bend session before this one ended with its plan still set */
     if (crawl_plan(fw, mode, &fw->plan) != FW_PLAN_OK) { /* checked before START: a bug */
         fw_sm_fail(&fw->sm, FW_FAULT_RANGE, 0);
         return;
@@ -448,6 +491,31 @@ static void answer(struct fw *fw, int raw, int accepted, enum fw_reject reason)
     fw->reply_due = 1;
 }
 
+/* Whether the crawl would take a handle outside the machine's travel from this setup (the
+   path is one closed loop: its start ramp and a period, sampled every FW_TRAVEL_STEP_S). */
+static int leaves_travel(const struct fw *fw, const struct fw_crawl_plan *p)
+{
+    static const double lo[3] = {DEV_HANDLE_X_MIN_M, DEV_HANDLE_Z_MIN_M, DEV_HANDLE_PHI_MIN_RAD};
+    static const double hi[3] = {DEV_HANDLE_X_MAX_M, DEV_HANDLE_Z_MAX_M, DEV_HANDLE_PHI_MAX_RAD};
+    double end = fw_min(fw_plan_duration(p), p->ramp_s + p->period_s / fw_max(p->speed_scale,
+                                                                                1e-9));
+    long k, n = (long)(end / FW_TRAVEL_STEP_S);
+    int side, j;
+    for (side = 0; side < 2; side++) {
+        for (k = 0; k <= n; k++) {
+            double pose[3], vel[3], axes[3];
+            fw_plan_handle(p, (double)k * FW_TRAVEL_STEP_S, side, pose, vel);
+            pose_to_axes(&fw->setup_pose, pose, axes);
+            for (j = 0; j < 3; j++) {
+                if (axes[j] < lo[j] - 1e-6 || axes[j] > hi[j] + 1e-6) {
+                    return 1;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
 /* Whether the session parameters cannot run (START is refused with BAD_PARAMETER). */
 static int session_problem(const struct fw *fw, enum fw_mode mode)
 {
@@ -457,7 +525,7 @@ static int session_problem(const struct fw *fw, enum fw_mode mode)
     }
     if (mode == FW_MODE_PASSIVE_SYNC || mode == FW_MODE_PASSIVE_ALTERNATING ||
         mode == FW_MODE_ACTIVE) {
-        return crawl_plan(fw, mode, &plan) != FW_PLAN_OK;
+        return crawl_plan(fw, mode, &plan) != FW_PLAN_OK || leaves_travel(fw, &plan);
     }
     /* lateral bend: an angle in (0, the stage's range] */
     return fw->hmi.bend_rad == 0.0 ||
@@ -1256,6 +1324,7 @@ static void send_stepper(struct fw *fw, double now)
 
 static void send_setup(struct fw *fw)
 {
+    struct fw_setup_pose target = setup_command_pose(fw, (double)fw->now_us / 1e6);
     struct trainer_setup_command_t m;
     enum fw_state st = fw->sm.state;
     int cmd, ok_ = 1;
@@ -1270,9 +1339,9 @@ static void send_setup(struct fw *fw)
     trainer_setup_command_init(&m);
     m.counter = (uint8_t)next_counter(fw, fw_rx_index(TRAINER_SETUP_COMMAND_FRAME_ID));
     PUT(m, setup_command, command, (double)cmd);
-    PUT(m, setup_command, bed_lift, fw->setup_pose.bed_lift);
-    PUT(m, setup_command, support_height, fw->setup_pose.support_height);
-    PUT(m, setup_command, support_fore_aft, fw->setup_pose.support_fore_aft);
+    PUT(m, setup_command, bed_lift, target.bed_lift);
+    PUT(m, setup_command, support_height, target.support_height);
+    PUT(m, setup_command, support_fore_aft, target.support_fore_aft);
     SEND(fw, setup_command, SETUP_COMMAND, m);
 }
 

@@ -139,6 +139,10 @@ struct fw {
     int bend_return;
     double bend_return_start, bend_return_t0, bend_return_dur;
     struct fw_setup_pose setup_pose;
+    /* SETUP's path of the setup axes, along the approach's quintic (has_setup_path) */
+    int has_setup_path;
+    struct fw_setup_pose setup_from, setup_to;
+    double setup_path_t0, setup_path_dur;
     double active_s, active_rate;
     int active_stopping;
     int has_tare;
