@@ -70,7 +70,7 @@ def monitor(sm_in: SessionStateMachine, seen: Seen, cfg: ControllerConfig) -> Re
     found: list[Found] = []
     if seen.estop and sm.state is not State.ESTOP_LATCHED:
         sm.event(SessionEvent.ESTOP_PRESSED)
-        return Result(sm, (Found("estop", "Safety_Status"),), None, seen.over_cap)
+        return Result(sm, (Found("estop", "the e-stop button"),), None, seen.over_cap)
     if not seen.estop and sm.estop_pressed:
         sm.event(SessionEvent.ESTOP_RELEASED)
     if sm.state is State.BOOT:
