@@ -16,10 +16,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from bench.controller.config import ControllerConfig
+from bench.controller.inputs import NODES, DriveIn
 from bench.controller.states import FaultCode, Mode, SessionEvent, SessionStateMachine, State
+from bench.protocol import DriveState
 
 #: the states in which the drives are enabled (a drive found in FAULT then faults the session)
 ENABLED_STATES = (State.SETUP, State.READY, State.RUNNING, State.STOPPING)
+_DRIVE_FAULT = int(DriveState.FAULT)
 
 
 @dataclass(frozen=True)
@@ -31,12 +34,8 @@ class Seen:
     estop: bool  # Safety_Status says the button is pressed
     booted: bool  # every node was heard and the setup actuators reported their pose
     heartbeat_t: Mapping[str, float]  # node -> when its heartbeat last came
-    nodes: tuple[str, ...]  # the nodes whose heartbeat is watched
     hmi_t: float | None  # when the HMI's heartbeat last came (None: never)
-    status_t: Mapping[str, float | None]  # servo axis -> when its drive's status last came
-    drive_state: Mapping[str, int]  # servo axis -> its drive's state (DBC value)
-    drive_fault: Mapping[str, int]  # servo axis -> its drive's fault code
-    drive_fault_state: int  # the DBC value of a drive in FAULT
+    drives: Mapping[str, DriveIn]  # servo axis -> its drive's last status (read, not changed)
     setup_waiting: bool  # SETUP is waiting for drives left in FAULT to reset
     force_N: float  # the larger handle force, as the cap measures it
     over_cap: bool  # the last cycle saw a force over the cap while moving
@@ -74,10 +73,10 @@ def monitor(sm_in: SessionStateMachine, seen: Seen, cfg: ControllerConfig) -> Re
     if not seen.estop and sm.estop_pressed:
         sm.event(SessionEvent.ESTOP_RELEASED)
     if sm.state is State.BOOT:
-        if all(n in seen.heartbeat_t for n in seen.nodes) and seen.booted:
+        if all(n in seen.heartbeat_t for n in NODES) and seen.booted:
             sm.event(SessionEvent.BOOT_DONE)
         elif seen.up_s > cfg.boot_timeout_s:
-            missing = [n for n in seen.nodes if n not in seen.heartbeat_t]
+            missing = [n for n in NODES if n not in seen.heartbeat_t]
             found.append(Found("boot_slow", ", ".join(missing)))
         return Result(sm, tuple(found), None, seen.over_cap)
     if sm.state in (State.FAULT, State.ESTOP_LATCHED):
@@ -86,19 +85,18 @@ def monitor(sm_in: SessionStateMachine, seen: Seen, cfg: ControllerConfig) -> Re
     if seen.hmi_t is not None and now - seen.hmi_t > cfg.hmi_timeout_s:
         found.append(Found("lost", "HMI heartbeat"))
         sm.fail(FaultCode.HMI_HEARTBEAT)
-    for node in seen.nodes:
+    for node in NODES:
         last = seen.heartbeat_t.get(node)
         if last is not None and now - last > cfg.node_timeout_s:
             found.append(Found("lost", f"{node} heartbeat"))
             sm.fail(FaultCode.DRIVE_HEARTBEAT)
     waiting = seen.setup_waiting and sm.state is State.SETUP
-    for axis, state in seen.drive_state.items():
-        t = seen.status_t[axis]
-        if t is not None and now - t > cfg.status_timeout_s and sm.moving:
+    for axis, d in seen.drives.items():
+        if d.status_t is not None and now - d.status_t > cfg.status_timeout_s and sm.moving:
             found.append(Found("lost", f"{axis} status"))
             sm.fail(FaultCode.DRIVE_HEARTBEAT)
-        if state == seen.drive_fault_state and sm.state in ENABLED_STATES and not waiting:
-            found.append(Found("drive_fault", axis, float(seen.drive_fault[axis])))
+        if d.state == _DRIVE_FAULT and sm.state in ENABLED_STATES and not waiting:
+            found.append(Found("drive_fault", axis, float(d.fault)))
             sm.fail(FaultCode.DRIVE_FAULT, controlled=False)
     over = seen.force_N > cfg.force_cap_N and sm.moving
     if over:

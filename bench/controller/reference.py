@@ -46,7 +46,6 @@ from bench.controller.geometry import (
 )
 from bench.controller.inputs import (
     HMI_ROM,
-    NODES,
     SETPOINT_MSG,
     STATUS_AXIS,
     DriveIn,
@@ -103,6 +102,8 @@ _SETUP_SPEED_SHARE = 0.9
 _SETUP_PATH_MIN_M = 0.005
 #: START samples the crawl's handle path this often (s) against the machine travel
 _TRAVEL_STEP_S = 0.01
+#: the setup axes, as SetupPose and the device's setup_axes name them
+_SETUP_AXES = ("bed_lift", "support_height", "support_fore_aft")
 
 
 Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
@@ -374,7 +375,7 @@ class ReferenceController:
         (the path is one closed loop: its start ramp and a period sampled every 10 ms)."""
         h = self.device.machine.handle
         travel = ((h.travel_x_m, "x", "m"), (h.travel_z_m, "z", "m"), (h.phi_rad, "phi", "rad"))
-        end = min(plan.duration_s, plan.ramp_s + plan.period_s / max(plan.speed_scale, 1e-9))
+        end = min(plan.duration_s, plan.ramp_s + plan.period_s / plan.speed_scale)
         ts = np.arange(int(end / _TRAVEL_STEP_S) + 1) * _TRAVEL_STEP_S
         for i, side in enumerate(SIDES):
             axes = pose_to_axes(self.device, self.setup_pose, plan.handle(ts, i)[0])
@@ -476,14 +477,12 @@ class ReferenceController:
 
     def _setup_axes(self) -> list[tuple[str, SetupAxis]]:
         axes = self.device.machine.setup_axes
-        return [(n, getattr(axes, n)) for n in ("bed_lift", "support_height", "support_fore_aft")]
+        return [(n, getattr(axes, n)) for n in _SETUP_AXES]
 
     @staticmethod
     def _setup_near(a: SetupPose, b: SetupPose) -> bool:
-        """Whether two setup poses differ by no more than the setup tolerance on every axis."""
-        tol = _SETUP_PATH_MIN_M
-        return (abs(a.bed_lift - b.bed_lift) <= tol and abs(a.support_height - b.support_height)
-                <= tol and abs(a.support_fore_aft - b.support_fore_aft) <= tol)  # fmt: skip
+        """Whether two setup poses differ by no more than ``_SETUP_PATH_MIN_M`` on every axis."""
+        return all(abs(getattr(a, n) - getattr(b, n)) <= _SETUP_PATH_MIN_M for n in _SETUP_AXES)
 
     def _setup_command_pose(self) -> SetupPose:
         """The setup axes' target now: along the approach's path while SETUP moves them."""
@@ -493,9 +492,7 @@ class ReferenceController:
         a, b, t0, dur = path
         s = quintic_step_at((self._now() - t0) / dur)[0]
         return SetupPose(
-            a.bed_lift + (b.bed_lift - a.bed_lift) * s,
-            a.support_height + (b.support_height - a.support_height) * s,
-            a.support_fore_aft + (b.support_fore_aft - a.support_fore_aft) * s,
+            *(getattr(a, n) + (getattr(b, n) - getattr(a, n)) * s for n in _SETUP_AXES)
         )
 
     def _start_pose_axes(self, plan: CrawlPlan, setup: SetupPose) -> np.ndarray:
@@ -620,19 +617,14 @@ class ReferenceController:
     # ---------------------------------------------------------------------------- monitor
     def _seen(self, now: float) -> Seen:
         """What the monitor reads this cycle (see :mod:`bench.controller.monitor`)."""
-        drives = self.drives
         return Seen(
             now=now,
             up_s=now - self.start_t,
             estop=self.estop,
             booted=self.setup_meas is not None,
             heartbeat_t=self.heartbeat_t,
-            nodes=NODES,
             hmi_t=self.hmi_t,
-            status_t={axis: d.status_t for axis, d in drives.items()},
-            drive_state={axis: d.state for axis, d in drives.items()},
-            drive_fault={axis: d.fault for axis, d in drives.items()},
-            drive_fault_state=_DRIVE_FAULT,
+            drives=self.drives,
             setup_waiting=self._setup_wait_t is not None,
             force_N=max(self._force_N(f) for f in self.force.values()),
             over_cap=self._over_cap,

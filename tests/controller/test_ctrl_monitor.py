@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 from bench.controller.config import ControllerConfig
-from bench.controller.inputs import NODES
+from bench.controller.inputs import NODES, DriveIn
 from bench.controller.monitor import (
     Plausibility,
     Seen,
@@ -28,6 +28,17 @@ def _sm(state: State, mode: Mode = Mode.NONE) -> SessionStateMachine:
     return sm
 
 
+def _drives(
+    state: dict[str, int] | None = None, status_t: dict[str, float] | None = None, fault: int = 0
+) -> dict[str, DriveIn]:
+    """Every drive enabled with a status a cycle before t = 10 s, but where given."""
+    state, status_t = state or {}, status_t or {}
+    return {
+        a: DriveIn(state=state.get(a, _ENABLED), fault=fault, status_t=status_t.get(a, 9.995))
+        for a in SERVO_AXES
+    }
+
+
 def _seen(now: float = 10.0, **changes: object) -> Seen:
     """Everything heard a cycle ago, drives enabled, no force, no e-stop."""
     base = Seen(
@@ -36,12 +47,8 @@ def _seen(now: float = 10.0, **changes: object) -> Seen:
         estop=False,
         booted=True,
         heartbeat_t={n: now - 0.005 for n in NODES},
-        nodes=NODES,
         hmi_t=now - 0.005,
-        status_t={a: now - 0.005 for a in SERVO_AXES},
-        drive_state={a: _ENABLED for a in SERVO_AXES},
-        drive_fault={a: 0 for a in SERVO_AXES},
-        drive_fault_state=_FAULT,
+        drives=_drives(),
         setup_waiting=False,
         force_N=20.0,
         over_cap=False,
@@ -73,15 +80,14 @@ def test_each_deadline_is_the_configs_not_one_cycle_more() -> None:
     assert [f.what for f in out.found] == ["RightForceSensor heartbeat"]
     assert out.sm._pending_fault is FaultCode.DRIVE_HEARTBEAT
     late_t = 10.0 - CFG.status_timeout_s - 0.005
-    status = dict.fromkeys(SERVO_AXES, 10.0) | {"left.handle_phi": late_t}
-    out = monitor(sm, _seen(status_t=status), CFG)
+    out = monitor(sm, _seen(drives=_drives(status_t={"left.handle_phi": late_t})), CFG)
     assert [f.what for f in out.found] == ["left.handle_phi status"]
 
 
 def test_a_drive_fault_is_immediate_and_an_estop_wins_over_everything() -> None:
     sm = _sm(State.RUNNING, Mode.PASSIVE_ALTERNATING)
-    faulted = dict.fromkeys(SERVO_AXES, _ENABLED) | {"right.handle_z": _FAULT}
-    out = monitor(sm, _seen(drive_state=faulted, drive_fault=dict.fromkeys(SERVO_AXES, 7)), CFG)
+    faulted = _drives(state={"right.handle_z": _FAULT}, fault=7)
+    out = monitor(sm, _seen(drives=faulted), CFG)
     assert (out.sm.state, out.sm.fault) == (State.FAULT, FaultCode.DRIVE_FAULT)
     assert [(f.kind, f.what, f.value) for f in out.found] == [("drive_fault", "right.handle_z", 7)]
     out = monitor(sm, _seen(estop=True, hmi_t=0.0, force_N=400.0), CFG)
@@ -92,8 +98,7 @@ def test_a_drive_fault_is_immediate_and_an_estop_wins_over_everything() -> None:
 def test_rules_apply_to_the_state_the_earlier_ones_left() -> None:
     """A heartbeat loss in SETUP starts a stop, which ends SETUP's wait for a drive in FAULT:
     the drive's fault then faults the machine at once, as it would outside the wait."""
-    faulted = dict.fromkeys(SERVO_AXES, _ENABLED) | {"left.handle_x": _FAULT}
-    waiting = _seen(drive_state=faulted, setup_waiting=True)
+    waiting = _seen(drives=_drives(state={"left.handle_x": _FAULT}), setup_waiting=True)
     assert monitor(_sm(State.SETUP), waiting, CFG).sm.state is State.SETUP
     out = monitor(_sm(State.SETUP), dataclasses.replace(waiting, hmi_t=0.0), CFG)
     assert (out.sm.state, out.sm.fault) == (State.FAULT, FaultCode.DRIVE_FAULT)

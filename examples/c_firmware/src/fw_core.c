@@ -497,8 +497,7 @@ static int leaves_travel(const struct fw *fw, const struct fw_crawl_plan *p)
 {
     static const double lo[3] = {DEV_HANDLE_X_MIN_M, DEV_HANDLE_Z_MIN_M, DEV_HANDLE_PHI_MIN_RAD};
     static const double hi[3] = {DEV_HANDLE_X_MAX_M, DEV_HANDLE_Z_MAX_M, DEV_HANDLE_PHI_MAX_RAD};
-    double end = fw_min(fw_plan_duration(p), p->ramp_s + p->period_s / fw_max(p->speed_scale,
-                                                                                1e-9));
+    double end = fw_min(fw_plan_duration(p), p->ramp_s + p->period_s / p->speed_scale);
     long k, n = (long)(end / FW_TRAVEL_STEP_S);
     int side, j;
     for (side = 0; side < 2; side++) {
