@@ -37,7 +37,7 @@ COMPILED: tuple[str, ...] = (
     "bench.canbus.codec",
     "bench.canbus.crc",
     "bench.canbus.faults",
-    "bench.canbus.layout",
+    "bench.canbus.bitlayout",
     "bench.canbus.load",
     "bench.canbus.port",
     "bench.canbus.recorder",

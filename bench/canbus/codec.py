@@ -24,6 +24,7 @@ import cantools
 from cantools.database.can import Database
 from cantools.database.can import Message as DbcMessage
 
+from bench.canbus.bitlayout import IDENTITY, LINEAR, MessageLayout, layout_of
 from bench.canbus.crc import e2e_crc
 from bench.canbus.errors import (
     CodecError,
@@ -34,7 +35,6 @@ from bench.canbus.errors import (
     UnknownFrameError,
     UnknownSignalError,
 )
-from bench.canbus.layout import IDENTITY, LINEAR, MessageLayout, layout_of
 from bench.canbus.virtual import new_message
 from bench.errors import BusError
 
@@ -91,7 +91,7 @@ class TxSignal:
     keep: int
     raw_min: int
     raw_max: int
-    kind: int  # IDENTITY, LINEAR or LINEAR_INT (bench.canbus.layout)
+    kind: int  # IDENTITY, LINEAR or LINEAR_INT (bench.canbus.bitlayout)
     scale: float
     offset: float
     to_raw: Any  # the conversion's numeric_scaled_to_raw (LINEAR_INT)
@@ -219,7 +219,7 @@ class Codec:
                     name,
                     sig_name,
                 )
-            # the conversions of bench.canbus.layout.SignalLayout.raw, inlined
+            # the conversions of bench.canbus.bitlayout.SignalLayout.raw, inlined
             kind = entry.kind
             if kind == IDENTITY:
                 raw = round(v)

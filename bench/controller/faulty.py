@@ -17,7 +17,7 @@ import numpy as np
 from bench.canbus import FaultSpec
 from bench.canbus.port import CanPort
 from bench.controller.config import ControllerConfig
-from bench.controller.inputs import AXIS_NODE, NODES
+from bench.controller.inputs import WATCHED
 from bench.controller.reference import ReferenceController
 from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device import load_device
@@ -35,6 +35,20 @@ def _seen_as(obj: Any, name: str, value: Any) -> Iterator[None]:
         yield
     finally:
         setattr(obj, name, kept)
+
+
+def _edited(
+    ctrl: ReferenceController,
+    name: str,
+    values: dict[str, float],
+    field: str,
+    change: Callable[[float], float],
+) -> dict[str, float]:
+    """``values`` of message ``name`` with the signal bound to ``field`` changed."""
+    view = ctrl.wiring.views.view(name)
+    assert view is not None, name
+    sig = view.signal(field)
+    return dict(values, **{sig: change(values[sig])})
 
 
 class IgnoresEstop(ReferenceController):
@@ -76,8 +90,9 @@ class WrongScaling(ReferenceController):
     """Encodes handle positions with a 2 % scale error (a wrong factor for the DBC signal)."""
 
     def _safe_send(self, name: str, values: dict[str, float]) -> None:
-        if name.endswith("_Setpoint") and "Phi" not in name and self.sm.state is State.RUNNING:
-            values = dict(values, Position=values["Position"] * 1.02)
+        dev, group = self.role_of(name)
+        if group == "setpoint" and not dev.endswith("phi") and self.sm.state is State.RUNNING:
+            values = _edited(self, name, values, "position", lambda p: p * 1.02)
         super()._safe_send(name, values)
 
 
@@ -85,7 +100,7 @@ class NoHeartbeat(ReferenceController):
     """Forgets to send its heartbeat."""
 
     def _safe_send(self, name: str, values: dict[str, float]) -> None:
-        if name != "Controller_Heartbeat":
+        if self.role_of(name) != ("controller", "heartbeat"):
             super()._safe_send(name, values)
 
 
@@ -97,12 +112,12 @@ def _with_tx_fault(kind: str) -> Callable[[CanPort, Device], ReferenceController
             from bench.canbus import FaultInjector
 
             port.injector = FaultInjector(port.codec)
-        for spec in port.codec.messages:
-            if "Controller" in spec.senders and spec.counter is not None:
-                if kind == "bad_crc" and spec.crc is None:
-                    continue
-                port.injector.add(FaultSpec(kind, spec.name, 0.0, float("inf")))
-        return ReferenceController(port, device)
+        ctrl = ReferenceController(port, device)
+        for name in ctrl.sent_messages:
+            spec = port.codec.spec(name)
+            if spec.counter is not None and not (kind == "bad_crc" and spec.crc is None):
+                port.injector.add(FaultSpec(kind, name, 0.0, float("inf")))
+        return ctrl
 
     make.__doc__ = f"The reference whose own frames all carry a {kind.replace('_', ' ')}"
     return make
@@ -213,10 +228,9 @@ class DrivesOnlyWatchdog(ReferenceController):
     """Watches the heartbeats of the servo drives only, not of the other nodes."""
 
     def _monitor(self, now: float) -> None:
-        drives = set(AXIS_NODE.values())
-        for node in NODES:
-            if node not in drives and node in self.heartbeat_t:
-                self.heartbeat_t[node] = now
+        for dev in WATCHED:
+            if dev not in self.drives and dev in self.heartbeat_t:
+                self.heartbeat_t[dev] = now
         super()._monitor(now)
 
 
@@ -225,7 +239,7 @@ class LeftDrivesOnFault(ReferenceController):
 
     def _drive_command(self, d: object) -> int:
         cmd = super()._drive_command(d)  # type: ignore[arg-type]
-        right = [self.drives[a] for a in AXIS_NODE if a.startswith("right")]
+        right = [d for a, d in self.drives.items() if a.startswith("right")]
         halted = self.sm.state in (State.FAULT, State.ESTOP_LATCHED)
         if halted and any(d is r for r in right) and cmd == DriveCommand.DISABLE_VOLTAGE:
             return int(DriveCommand.ENABLE_OPERATION)
@@ -238,7 +252,7 @@ class EstopKeepsStepper(ReferenceController):
     def _stepper(self) -> dict[str, float]:
         values = super()._stepper()
         if self.sm.state is State.ESTOP_LATCHED:
-            values = dict(values, Command=int(StepperCommand.ENABLE))
+            values = dict(values, command=int(StepperCommand.ENABLE))
         return values
 
 
@@ -270,13 +284,14 @@ class FeedForwardSignZ(ReferenceController):
     machine, down in the chain's frame: the conversion forgotten for the feed-forward only)."""
 
     def _safe_send(self, name: str, values: dict[str, float]) -> None:
-        if name.endswith("HandleZ_Setpoint"):
-            values = dict(values, VelocityFF=-values["VelocityFF"])
+        dev, group = self.role_of(name)
+        if group == "setpoint" and dev.endswith("handle_z"):
+            values = _edited(self, name, values, "velocity", lambda v: -v)
         super()._safe_send(name, values)
 
 
 class ReplyOnlyAfterCommand(ReferenceController):
-    """Sends Controller_CommandReply only once a command came: a cyclic message treated as an
+    """Sends its command reply only once a command came: a cyclic message treated as an
     answer, silent until the first one."""
 
     def __init__(
@@ -290,7 +305,7 @@ class ReplyOnlyAfterCommand(ReferenceController):
         super()._answer(raw, out)
 
     def _safe_send(self, name: str, values: dict[str, float]) -> None:
-        if name != "Controller_CommandReply" or self._answered:
+        if self.role_of(name) != ("controller", "reply") or self._answered:
             super()._safe_send(name, values)
 
 
@@ -367,7 +382,9 @@ class TelemetrySidesSwapped(ReferenceController):
     def _telemetry(self) -> dict[str, float]:
         v = super()._telemetry()
         return dict(
-            v, TrackingErrorLeft=v["TrackingErrorRight"], TrackingErrorRight=v["TrackingErrorLeft"]
+            v,
+            tracking_error_left=v["tracking_error_right"],
+            tracking_error_right=v["tracking_error_left"],
         )
 
 
@@ -432,7 +449,7 @@ class NoCycleReset(ReferenceController):
 
     def _state_values(self) -> dict[str, float]:
         values = super()._state_values()
-        return dict(values, CycleCount=min(values["CycleCount"] + self._carry, 65535))
+        return dict(values, cycle_count=min(values["cycle_count"] + self._carry, 65535))
 
 
 class WrongReason(ReferenceController):
@@ -465,7 +482,7 @@ class MaskedHeartbeat(ReferenceController):
     """Its heartbeat always says fault 0."""
 
     def _heartbeat(self) -> dict[str, float]:
-        return dict(super()._heartbeat(), FaultCode=0)
+        return dict(super()._heartbeat(), fault=0)
 
 
 class WrongPhase(ReferenceController):
@@ -473,43 +490,43 @@ class WrongPhase(ReferenceController):
 
     def _state_values(self) -> dict[str, float]:
         values = super()._state_values()
-        return dict(values, Phase=min((values["Phase"] + 0.25) % 1.0, 0.9997))
+        return dict(values, phase=min((values["phase"] + 0.25) % 1.0, 0.9997))
 
 
 class CounterSkip(ReferenceController):
-    """Every 50th Controller_State skips a counter value (increments twice)."""
+    """Every 50th state message skips a counter value (increments twice)."""
 
     def __init__(self, port: CanPort, device: Device | None = None) -> None:
         super().__init__(port, device)
-        self._sent = 0
+        self._state_sent = 0
 
     def _safe_send(self, name: str, values: dict[str, float]) -> None:
-        if name == "Controller_State":
-            self._sent += 1
-            if self._sent % 50 == 0:
+        if self.role_of(name) == ("controller", "state"):
+            self._state_sent += 1
+            if self._state_sent % 50 == 0:
                 self.port.e2e.next_tx(name)
         super()._safe_send(name, values)
 
 
 class SlowStateCycle(ReferenceController):
-    """Sends Controller_State every 15 ms instead of its DBC cycle."""
+    """Sends its state message every 15 ms instead of its DBC cycle."""
 
     def __init__(self, port: CanPort, device: Device | None = None) -> None:
         super().__init__(port, device)
         self._cyclic = [
-            (n, v, 15_000_000 if n == "Controller_State" else c) for n, v, c in self._cyclic
+            (k, v, 15_000_000 if k == "controller.state" else c) for k, v, c in self._cyclic
         ]
 
 
 class HeartbeatDividerOffByOne(ReferenceController):
-    """Counts Controller_Heartbeat's 100 ms in 21 control periods, not 20 (105 ms): every
+    """Counts its heartbeat's 100 ms in 21 control periods, not 20 (105 ms): every
     interval is inside the cycle's 10 % jitter tolerance, the timer is still wrong."""
 
     def __init__(self, port: CanPort, device: Device | None = None) -> None:
         super().__init__(port, device)
         extra = self._cycle_ns  # one control period
         self._cyclic = [
-            (n, v, c + extra if n == "Controller_Heartbeat" else c) for n, v, c in self._cyclic
+            (k, v, c + extra if k == "controller.heartbeat" else c) for k, v, c in self._cyclic
         ]
 
 
@@ -590,7 +607,7 @@ class OneSidedBend(ReferenceController):
 
     def _stepper(self) -> dict[str, float]:
         values = super()._stepper()
-        return dict(values, TargetAngle=max(values["TargetAngle"], 0.0))
+        return dict(values, target=max(values["target"], 0.0))
 
 
 class ReplySequenceStuck(ReferenceController):
@@ -598,7 +615,7 @@ class ReplySequenceStuck(ReferenceController):
 
     def _answer(self, raw: int, out: Outcome) -> None:
         super()._answer(raw, out)
-        self.reply["Sequence"] = 0
+        self.reply["sequence"] = 0
 
 
 class WrongVersion(ReferenceController):
@@ -606,7 +623,7 @@ class WrongVersion(ReferenceController):
 
     def _version(self) -> dict[str, float]:
         v = super()._version()
-        return dict(v, Minor=v["Minor"] + 1)
+        return dict(v, minor=v["minor"] + 1)
 
 
 class LevelTriggered(ReferenceController):
@@ -662,7 +679,7 @@ class BendReversed(ReferenceController):
     def _stepper(self) -> dict[str, float]:
         values = super()._stepper()
         if self.bend is not None:
-            values = dict(values, TargetAngle=-values["TargetAngle"])
+            values = dict(values, target=-values["target"])
         return values
 
 
@@ -702,10 +719,10 @@ class ResetKeepsFault(ReferenceController):
 
     def _state_values(self) -> dict[str, float]:
         values = super()._state_values()
-        if values["FaultCode"]:
-            self._old_fault = int(values["FaultCode"])
+        if values["fault"]:
+            self._old_fault = int(values["fault"])
         elif self.sm.state in (State.IDLE, State.SETUP):
-            values = dict(values, FaultCode=self._old_fault)
+            values = dict(values, fault=self._old_fault)
         else:
             self._old_fault = 0
         return values

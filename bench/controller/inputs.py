@@ -1,33 +1,64 @@
-"""What the reference controller reads: its nodes' DBC names and the last value of each input.
+"""What the reference controller reads: its messages as the binding finds them, and the last
+value of each input.
 
-The controller is a model of the team's firmware, written against the shipped DBC as their C
-firmware is (its generated header): it names DBC messages and signals. The bench's own layers
-(emulated nodes, record, oracles, report) reach the protocol through the binding's roles.
+The controller names no DBC message or signal: :class:`Wiring` finds every message it reads
+and sends through the binding's roles (``left.handle_x.status.position``,
+``controller.state.phase``, ...), as the emulated nodes do, so the reference runs on another
+team's DBC given its binding.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from bench.controller.geometry import SetupPose
-from bench.device.axes import SIDES
+from bench.device.axes import SERVO_AXES
 from bench.protocol import DriveState
 
-#: servo axis -> its drive's DBC node
-AXIS_NODE = {
-    f"{side}.{axis}": f"{side.capitalize()}Handle{suffix}"
-    for side in SIDES
-    for axis, suffix in (("handle_x", "X"), ("handle_z", "Z"), ("handle_phi", "Phi"))
-}
-#: every node whose heartbeat the controller watches (besides the HMI)
-NODES = (*AXIS_NODE.values(), "TailStepper", "SetupActuators", "LeftForceSensor",
-         "RightForceSensor", "SafetyNode")  # fmt: skip
-#: the HMI's range-of-motion message per joint
-HMI_ROM = {"shoulder": "Hmi_RomShoulder", "elbow": "Hmi_RomElbow", "wrist": "Hmi_RomWrist"}
-#: a drive's status message -> its axis; an axis -> its setpoint message
-STATUS_AXIS = {f"{node}_Status": axis for axis, node in AXIS_NODE.items()}
-SETPOINT_MSG = {axis: f"{node}_Setpoint" for axis, node in AXIS_NODE.items()}
+if TYPE_CHECKING:
+    from bench.protocol.views import MessageView, Views
+
+#: the devices whose heartbeat the controller watches (the HMI's is watched apart)
+WATCHED = (*SERVO_AXES, "tail.bend", "setup", "left.force", "right.force", "safety")
+#: the message groups the controller reads; the rest on the bus (its own frames, the drives'
+#: setpoints, the stepper's and the setup actuators' commands) is not its input
+_READ_GROUPS = frozenset({"status", "heartbeat", "reading", "session", "patient", "setup", "rom"})
+
+
+class Wiring:
+    """The controller's messages, found through the binding's roles.
+
+    ``inbound``: every message the controller reads -> its view (device, group, fields);
+    ``status``: a drive's status message -> (axis, its state, position, velocity and fault
+    signals), the most frequent frames, read without a field map; ``setpoint``: an axis -> (its
+    setpoint message, command, position, velocity and torque limit signals; the torque limit
+    None when the binding leaves it out); :meth:`out` the view of a message it sends."""
+
+    def __init__(self, views: Views) -> None:
+        self.views = views
+        self.inbound: dict[str, MessageView] = {
+            v.message: v for v in views if v.device != "controller" and v.group in _READ_GROUPS
+        }
+        self.status: dict[str, tuple[str, str, str, str, str]] = {}
+        self.setpoint: dict[str, tuple[str, str, str, str, str | None]] = {}
+        for axis in SERVO_AXES:
+            st = views.out(axis, "status")
+            sig = st.signal
+            self.status[st.message] = (
+                axis, sig("state"), sig("position"), sig("velocity"), sig("fault")
+            )  # fmt: skip
+            sp = views.out(axis, "setpoint")
+            tl = sp.signal("torque_limit") if sp.has("torque_limit") else None
+            self.setpoint[axis] = (
+                sp.message, sp.signal("command"), sp.signal("position"), sp.signal("velocity"), tl
+            )  # fmt: skip
+
+    def out(self, key: str) -> MessageView:
+        """The view of a sent message by its ``device.group`` key (``controller.state``)."""
+        device, _, group = key.rpartition(".")
+        return self.views.out(device, group)
 
 
 @dataclass

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from bench.controller.config import ControllerConfig
-from bench.controller.inputs import NODES, DriveIn
+from bench.controller.inputs import WATCHED, DriveIn
 from bench.controller.states import FaultCode, Mode, SessionEvent, SessionStateMachine, State
 from bench.protocol import DriveState
 
@@ -31,9 +31,9 @@ class Seen:
 
     now: float
     up_s: float  # since the controller started
-    estop: bool  # Safety_Status says the button is pressed
+    estop: bool  # the safety node's status says the button is pressed
     booted: bool  # every node was heard and the setup actuators reported their pose
-    heartbeat_t: Mapping[str, float]  # node -> when its heartbeat last came
+    heartbeat_t: Mapping[str, float]  # device -> when its heartbeat last came
     hmi_t: float | None  # when the HMI's heartbeat last came (None: never)
     drives: Mapping[str, DriveIn]  # servo axis -> its drive's last status (read, not changed)
     setup_waiting: bool  # SETUP is waiting for drives left in FAULT to reset
@@ -73,10 +73,10 @@ def monitor(sm_in: SessionStateMachine, seen: Seen, cfg: ControllerConfig) -> Re
     if not seen.estop and sm.estop_pressed:
         sm.event(SessionEvent.ESTOP_RELEASED)
     if sm.state is State.BOOT:
-        if all(n in seen.heartbeat_t for n in NODES) and seen.booted:
+        if all(n in seen.heartbeat_t for n in WATCHED) and seen.booted:
             sm.event(SessionEvent.BOOT_DONE)
         elif seen.up_s > cfg.boot_timeout_s:
-            missing = [n for n in NODES if n not in seen.heartbeat_t]
+            missing = [n for n in WATCHED if n not in seen.heartbeat_t]
             found.append(Found("boot_slow", ", ".join(missing)))
         return Result(sm, tuple(found), None, seen.over_cap)
     if sm.state in (State.FAULT, State.ESTOP_LATCHED):
@@ -85,7 +85,7 @@ def monitor(sm_in: SessionStateMachine, seen: Seen, cfg: ControllerConfig) -> Re
     if seen.hmi_t is not None and now - seen.hmi_t > cfg.hmi_timeout_s:
         found.append(Found("lost", "HMI heartbeat"))
         sm.fail(FaultCode.HMI_HEARTBEAT)
-    for node in NODES:
+    for node in WATCHED:
         last = seen.heartbeat_t.get(node)
         if last is not None and now - last > cfg.node_timeout_s:
             found.append(Found("lost", f"{node} heartbeat"))

@@ -6,16 +6,18 @@ One :meth:`ReferenceController.step` is one control cycle (5 ms by default):
    heartbeats, HMI commands), with the end-to-end checks of :class:`~bench.canbus.CanPort`;
 2. monitor: e-stop, heartbeat deadlines, drive faults, handle force cap, repeated end-to-end
    failures; each drives the session state machine (:mod:`bench.controller.states`);
-3. act on a new HMI command (answered on ``Controller_CommandReply``);
+3. act on a new HMI command (answered on the controller's reply, ``controller.reply``);
 4. compute this cycle's setpoints from the active motion (setup approach, crawl plan,
    admittance, stop ramp), check them against the range of motion, the machine ranges and the
    velocity limits, and send them with the state and heartbeat frames due this cycle.
 
+It names no DBC message or signal: it finds them through the binding's roles
+(:class:`~bench.controller.inputs.Wiring`), so it runs on another team's DBC given its binding.
 It never touches the plant. It runs in-process on the bench clock (``step`` called by the bench
 every period) or standalone on the wall clock (``bench firmware --bus SPEC``).
 
 Deadlines (documented for the firmware team, checked by the scenarios):
-- e-stop seen on ``Safety_Status``: drives disabled in the same cycle;
+- e-stop seen on the safety node's status: drives disabled in the same cycle;
 - HMI heartbeat missing for ``hmi_timeout_s`` (0.3 s, three cycles of 100 ms): controlled stop
   along the crawl path over ``safety_ramp_s`` (0.5 s), then FAULT: still within 0.8 s;
 - a node's heartbeat missing for ``node_timeout_s`` (0.3 s), or a drive's status for
@@ -34,6 +36,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from bench.canbus.binding import Binding, load_binding
 from bench.canbus.clock import to_ns
 from bench.canbus.port import CanPort, RxFrame
 from bench.controller.config import MODES, ControllerConfig
@@ -44,13 +47,7 @@ from bench.controller.geometry import (
     pose_to_axes_one,
     velocity_to_axes_one,
 )
-from bench.controller.inputs import (
-    HMI_ROM,
-    SETPOINT_MSG,
-    STATUS_AXIS,
-    DriveIn,
-    HmiIn,
-)
+from bench.controller.inputs import DriveIn, HmiIn, Wiring
 from bench.controller.limits import SetpointLimits
 from bench.controller.monitor import Plausibility, Seen, monitor, passive_crawl, plausibility
 from bench.controller.states import (
@@ -87,6 +84,7 @@ from bench.protocol import (
     StepperCommand,
     StepperState,
 )
+from bench.protocol.views import Views
 
 log = logging.getLogger(__name__)
 
@@ -108,8 +106,7 @@ _SETUP_AXES = ("bed_lift", "support_height", "support_fore_aft")
 
 Motion = Callable[[float], tuple[np.ndarray, np.ndarray]]  # t -> (positions (6,), velocities)
 
-
-_REPLY = "Controller_CommandReply"
+_REPLY = "controller.reply"
 
 
 class ReferenceController:
@@ -120,6 +117,7 @@ class ReferenceController:
         port: CanPort,
         device: Device | None = None,
         config: ControllerConfig | None = None,
+        binding: Binding | None = None,
     ) -> None:
         self.port = port
         self.clock = port.clock
@@ -127,6 +125,7 @@ class ReferenceController:
         self.cfg = config or ControllerConfig()
         self.sm = SessionStateMachine()
         self.codec = port.codec
+        self.wiring = Wiring(Views(binding or load_binding()))
         self.drives = {axis: DriveIn() for axis in SERVO_AXES}
         self.heartbeat_t: dict[str, float] = {}
         self.hmi = HmiIn()
@@ -137,11 +136,11 @@ class ReferenceController:
         self.stepper_pos = 0.0
         #: the stepper's and the setup actuators' last reported state (a fault is reset after
         #: RESET on a rising edge: every other frame while it lasts, see _node_fault_reset)
-        self.node_state = {"TailStepper": 0, "SetupActuators": 0}
-        self._reset_phase = {"TailStepper": False, "SetupActuators": False}
+        self.node_state = {"tail.bend": 0, "setup": 0}
+        self._reset_phase = {"tail.bend": False, "setup": False}
         self.e2e_in_row: dict[str, int] = {}
         self.start_t = self.clock.now_s
-        self.reply: dict[str, float] = {"Command": 0, "Accepted": 0, "Reason": 0, "Sequence": 0}
+        self.reply: dict[str, float] = {"command": 0, "accepted": 0, "reason": 0, "sequence": 0}
         self._reply_due = False
         self._last_cmd = 0
         self._fault_reset_cycles = 0
@@ -176,21 +175,38 @@ class ReferenceController:
         #: SETUP's path of the setup axes: (from, to, start time, duration)
         self._setup_path: tuple[SetupPose, SetupPose, float, float] | None = None
         self.limits = SetpointLimits(self.device, self.cfg)
-        #: the messages sent at their own cycle, after the setpoints: (name, values, cycle ns)
+        #: the messages sent at their own cycle, after the setpoints: (the message's
+        #: ``device.group`` key, its values by field, its cycle in ns); those in _clipped are
+        #: saturated into their signals' ranges
+        cyclic: tuple[tuple[str, Callable[[], dict[str, float]], bool], ...] = (
+            ("controller.state", self._state_values, False),
+            (_REPLY, self._reply_values, False),
+            ("controller.telemetry", self._telemetry, True),
+            ("controller.heartbeat", self._heartbeat, False),
+            ("controller.protocol", self._version, False),
+            ("tail.bend.command", self._stepper, True),
+            ("setup.command", self._setup_cmd, False),
+        )
+        out = self.wiring.out
         self._cyclic: list[tuple[str, Callable[[], dict[str, float]], int]] = [
-            (name, values, to_ns(self.codec.spec(name).cycle_s or 0.1))
-            for name, values in (
-                ("Controller_State", self._state_values),
-                (_REPLY, self._reply_values),
-                ("Controller_Telemetry", self._telemetry),
-                ("Controller_Heartbeat", self._heartbeat),
-                ("ProtocolVersion", self._version),
-                ("TailStepper_Command", self._stepper),
-                ("Setup_Command", self._setup_cmd),
-            )
+            (key, values, to_ns(self.codec.spec(out(key).message).cycle_s or 0.1))
+            for key, values, _ in cyclic
         ]
+        self._clipped = frozenset(key for key, _, clip in cyclic if clip)
+        self._sent = {key: out(key) for key, _, _ in cyclic}
 
     # ---------------------------------------------------------------------------- helpers
+    @property
+    def sent_messages(self) -> tuple[str, ...]:
+        """The DBC messages the controller sends: its setpoints, then its cyclic messages."""
+        return (*(w[0] for w in self.wiring.setpoint.values()),
+                *(v.message for v in self._sent.values()))  # fmt: skip
+
+    def role_of(self, message: str) -> tuple[str, str]:
+        """A message's (device, group) as the binding names it; ("", "") for one unbound."""
+        view = self.wiring.views.view(message)
+        return (view.device, view.group) if view is not None else ("", "")
+
     @property
     def arm(self) -> ArmModel:
         base = self.device.arm
@@ -229,49 +245,54 @@ class ReferenceController:
             return
         self.e2e_in_row[name] = 0
         v = f.decoded.values
-        axis = STATUS_AXIS.get(name)  # the drives' status: most frames of a cycle
-        if axis is not None:
+        drive = self.wiring.status.get(name)  # the drives' status: most frames of a cycle
+        if drive is not None:
+            axis, s_state, s_pos, s_vel, s_fault = drive
             d = self.drives[axis]
-            d.state, d.position, d.velocity = int(v["State"]), v["Position"], v["Velocity"]
-            d.fault, d.status_t = int(v["FaultCode"]), now
+            d.state, d.position, d.velocity = int(v[s_state]), v[s_pos], v[s_vel]
+            d.fault, d.status_t = int(v[s_fault]), now
             return
-        if name.endswith("_Heartbeat"):
-            self.heartbeat_t[name[: -len("_Heartbeat")]] = now
-            if name == "HMI_Heartbeat":
+        view = self.wiring.inbound.get(name)
+        if view is None:
+            return
+        dev, group = view.device, view.group
+        if group == "heartbeat":
+            self.heartbeat_t[dev] = now
+            if dev == "hmi":
                 self.hmi_t = now
             return
-        if name == "Safety_Status":
-            self.estop = bool(v["EStopPressed"])
-        elif name in ("LeftHandleForce", "RightHandleForce"):
-            side = "left" if name.startswith("Left") else "right"
-            self.force[side] = (v["Fx"], v["Fz"])
-        elif name == "Setup_Status":
-            self.setup_meas = SetupPose(v["BedLift"], v["SupportHeight"], v["SupportForeAft"])
-            self.node_state["SetupActuators"] = int(v["State"])
-        elif name == "TailStepper_Status":
-            self.stepper_pos = v["Position"]
-            self.node_state["TailStepper"] = int(v["State"])
-        elif name == "Hmi_SessionCommand":
-            self._on_session(v)
-        elif name in HMI_ROM.values():
-            joint = next(j for j, m in HMI_ROM.items() if m == name)
-            self.hmi.rom[joint] = (v["Min"], v["Max"])
-        elif name == "Hmi_PatientSetup":
+        x = view.values(v)
+        if dev == "safety":
+            self.estop = bool(x["estop_pressed"])
+        elif group == "reading":  # a handle's force sensor: "left.force" -> "left"
+            self.force[dev.partition(".")[0]] = (x["fx"], x["fz"])
+        elif dev == "setup":
+            self.setup_meas = SetupPose(x["bed_lift"], x["support_height"], x["support_fore_aft"])
+            self.node_state["setup"] = int(x["state"])
+        elif dev == "tail.bend":
+            self.stepper_pos = x["position"]
+            self.node_state["tail.bend"] = int(x["state"])
+        elif group == "session":
+            self._on_session(x)
+        elif group == "rom":  # fields "<joint>.min", "<joint>.max"
+            joint = next(iter(x)).partition(".")[0]
+            self.hmi.rom[joint] = (x[f"{joint}.min"], x[f"{joint}.max"])
+        elif group == "patient":
             self.hmi.patient = (
-                v["AbdomenToShoulder"],
-                v["UpperArm"],
-                v["Forearm"],
-                v["WristToGrip"],
+                x["abdomen_to_shoulder"],
+                x["upper_arm"],
+                x["forearm"],
+                x["wrist_to_grip"],
             )
-        elif name == "Hmi_SetupTargets":
-            self.hmi.setup = SetupPose(v["BedLift"], v["SupportHeight"], v["SupportForeAft"])
+        elif group == "setup":
+            self.hmi.setup = SetupPose(x["bed_lift"], x["support_height"], x["support_fore_aft"])
 
     def _on_session(self, v: dict[str, float]) -> None:
         h = self.hmi
-        h.mode, h.speed_percent = int(v["Mode"]), v["SpeedPercent"]
-        h.repetitions, h.bend_rad = int(v["Repetitions"]), v["BendAngle"]
-        h.hold_s, h.resistance = v["HoldTime"], v["Resistance"]
-        cmd = int(v["Command"])
+        h.mode, h.speed_percent = int(v["mode"]), v["speed_percent"]
+        h.repetitions, h.bend_rad = int(v["repetitions"]), v["bend_angle"]
+        h.hold_s, h.resistance = v["hold_time"], v["resistance"]
+        cmd = int(v["command"])
         if cmd != self._last_cmd:
             self._last_cmd = cmd
             if cmd != Command.NONE:
@@ -329,10 +350,10 @@ class ReferenceController:
 
     def _answer(self, raw: int, out: Outcome) -> None:
         self.reply = {
-            "Command": raw if 0 <= raw <= 4 else 0,
-            "Accepted": int(out.accepted),
-            "Reason": int(out.reason),
-            "Sequence": (int(self.reply["Sequence"]) + 1) % 256,
+            "command": raw if 0 <= raw <= 4 else 0,
+            "accepted": int(out.accepted),
+            "reason": int(out.reason),
+            "sequence": (int(self.reply["sequence"]) + 1) % 256,
         }
         self._reply_due = True
 
@@ -835,7 +856,7 @@ class ReferenceController:
             return int(DriveCommand.SHUTDOWN)
         return int(DriveCommand.ENABLE_OPERATION)
 
-    def _node_fault_reset(self, node: str, fault_state: int) -> bool:
+    def _node_fault_reset(self, node: str, fault_state: int) -> bool:  # node: its device
         """Whether this frame to the stepper or the setup actuators is a FaultReset: every
         other frame while the node reports its fault (a rising edge each time), in idle and
         setup only (the caller's check)."""
@@ -853,11 +874,15 @@ class ReferenceController:
         self._send_setpoints()
         due = self._due
         half = self._cycle_ns // 2
-        for name, values, cycle_ns in self._cyclic:
-            force = self._reply_due and name == _REPLY
-            if force or ns >= due.get(name, 0):
-                due[name] = ns + cycle_ns - half
-                self._safe_send(name, values())
+        for key, values, cycle_ns in self._cyclic:
+            force = self._reply_due and key == _REPLY
+            if force or ns >= due.get(key, 0):
+                due[key] = ns + cycle_ns - half
+                view = self._sent[key]
+                signals = view.signals(values())
+                if key in self._clipped:
+                    signals = self.codec.clip(view.message, signals)
+                self._safe_send(view.message, signals)
         self._reply_due = False
         if self._fault_reset_cycles > 0:
             self._fault_reset_cycles -= 1
@@ -873,6 +898,7 @@ class ReferenceController:
         setpoints = self.setpoints.tolist()
         vel = self.setpoint_vel.tolist()
         clip = self.codec.clip
+        wires = self.wiring.setpoint
         for i, axis in enumerate(SERVO_AXES):
             d = self.drives[axis]
             cmd = self._drive_command(d)
@@ -885,17 +911,19 @@ class ReferenceController:
                 p = d.position if math.isfinite(d.position) else p
                 self.setpoints[i] = math.nan  # re-enable bumpless, from the measured position
                 self.setpoint_vel[i] = 0.0  # and from rest: a disabled drive does not follow
-            values = {"Command": cmd, "Position": p, "VelocityFF": vff, "TorqueLimit": 100}
-            name = SETPOINT_MSG[axis]
+            name, s_cmd, s_pos, s_vel, s_torque = wires[axis]
+            values = {s_cmd: cmd, s_pos: p, s_vel: vff}
+            if s_torque is not None:
+                values[s_torque] = 100
             self._safe_send(name, clip(name, values))
 
     def _state_values(self) -> dict[str, float]:
         return {
-            "State": int(self.sm.state),
-            "Mode": int(self.sm.mode),
-            "Phase": min(self.phase, 0.9997),
-            "CycleCount": self.cycle_count,
-            "FaultCode": int(self.sm.fault),
+            "state": int(self.sm.state),
+            "mode": int(self.sm.mode),
+            "phase": min(self.phase, 0.9997),
+            "cycle_count": self.cycle_count,
+            "fault": int(self.sm.fault),
         }
 
     def _telemetry(self) -> dict[str, float]:
@@ -907,22 +935,21 @@ class ReferenceController:
                 if math.isfinite(sp):
                     e = max(e, abs(sp - self.drives[axis].position))
             errs.append(e)
-        values = {
-            "TrackingErrorLeft": errs[0],
-            "TrackingErrorRight": errs[1],
-            "PeakForce": self.peak_force,
+        return {
+            "tracking_error_left": errs[0],
+            "tracking_error_right": errs[1],
+            "peak_force": self.peak_force,
         }
-        return self.codec.clip("Controller_Telemetry", values)
 
     def _heartbeat(self) -> dict[str, float]:
         major, minor, _ = self.codec.protocol_version
         state = 5 if self.sm.state not in (State.BOOT,) else 0
-        return {"NodeState": state, "FaultCode": int(self.sm.fault) & 0xF,
-                "ProtocolMajor": major, "ProtocolMinor": minor}  # fmt: skip
+        return {"state": state, "fault": int(self.sm.fault) & 0xF,
+                "protocol_major": major, "protocol_minor": minor}  # fmt: skip
 
     def _version(self) -> dict[str, float]:
         major, minor, patch = self.codec.protocol_version
-        return {"Major": major, "Minor": minor, "Patch": patch}
+        return {"major": major, "minor": minor, "patch": patch}
 
     def _stepper(self) -> dict[str, float]:
         st = self.sm.state
@@ -938,14 +965,12 @@ class ReferenceController:
         if st in (State.FAULT, State.ESTOP_LATCHED, State.BOOT):
             cmd = StepperCommand.DISABLE
         elif self._fault_reset_cycles > 0 or (
-            st in _RESETTING_STATES
-            and self._node_fault_reset("TailStepper", int(StepperState.FAULT))
+            st in _RESETTING_STATES and self._node_fault_reset("tail.bend", int(StepperState.FAULT))
         ):
             cmd = StepperCommand.FAULT_RESET
         else:
             cmd = StepperCommand.ENABLE
-        return self.codec.clip("TailStepper_Command", {"Command": int(cmd), "TargetAngle": target,
-                                                       "MaxVelocity": 10.0})  # fmt: skip
+        return {"command": int(cmd), "target": target, "max_velocity": 10.0}
 
     def _setup_cmd(self) -> dict[str, float]:
         p = self._setup_command_pose()
@@ -954,14 +979,11 @@ class ReferenceController:
         st = self.sm.state
         if st not in _FAULTED_STATES and (
             self._fault_reset_cycles > 0
-            or (
-                st in _RESETTING_STATES
-                and self._node_fault_reset("SetupActuators", int(SetupState.FAULT))
-            )
+            or (st in _RESETTING_STATES and self._node_fault_reset("setup", int(SetupState.FAULT)))
         ):
             cmd = SetupCommand.FAULT_RESET
-        return {"Command": int(cmd), "BedLift": p.bed_lift, "SupportHeight": p.support_height,
-                "SupportForeAft": p.support_fore_aft}  # fmt: skip
+        return {"command": int(cmd), "bed_lift": p.bed_lift, "support_height": p.support_height,
+                "support_fore_aft": p.support_fore_aft}  # fmt: skip
 
     # ---------------------------------------------------------------------------- cycle
     def step(self) -> None:

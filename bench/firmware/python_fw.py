@@ -48,7 +48,7 @@ def make_reference(arg: str, ctx: FirmwareContext) -> Firmware:
 
     port = ctx.open_port()
     try:
-        ctrl = ReferenceController(port, ctx.device)
+        ctrl = ReferenceController(port, ctx.device, binding=ctx.binding)
     except BaseException:
         port.close()
         raise

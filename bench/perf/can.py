@@ -160,15 +160,16 @@ def run(
         _Tx(msg, to_ns(codec.spec(msg).cycle_s or 0.1), 0, binding.to_signals(roles)[msg])
         for msg, _, roles in plan
     ]
-    setpoints = {binding.message(f"{a}.setpoint.command") for a in SERVO_AXES}
+    #: a drive's setpoint message -> its command signal
+    commands = dict(binding.where(f"{a}.setpoint.command") for a in SERVO_AXES)
     steps = round(duration_s / dt_s)
     t0 = time.perf_counter()
     for i in range(steps):
         now = clock.now_ns
         if i == 20:  # after boot: enable every drive
             for tx in schedule:
-                if tx.message in setpoints:
-                    tx.signals["Command"] = DriveCommand.ENABLE_OPERATION
+                if tx.message in commands:
+                    tx.signals[commands[tx.message]] = DriveCommand.ENABLE_OPERATION
         for tx in schedule:
             if now >= tx.due_ns:
                 tx.due_ns += tx.period_ns

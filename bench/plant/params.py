@@ -19,7 +19,7 @@ import numpy as np
 from bench.device.model import Device, PassiveMoment
 from bench.plant import api
 from bench.plant.drives import DriveParams, StepperParams
-from bench.plant.layout import (
+from bench.plant.linktree import (
     GRAVITY_M_S2,
     SIDES,
     Layout,

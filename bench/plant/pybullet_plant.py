@@ -33,7 +33,7 @@ from bench.plant.drives import (
     DriveBank,
     Stepper,
 )
-from bench.plant.layout import SIDES, Layout, build_layout
+from bench.plant.linktree import SIDES, Layout, build_layout
 from bench.plant.params import AXIS_JOINTS, SOLVER_ITERATIONS, bodies, plant_params
 from bench.plant.person import Rhythm
 from bench.plant.stepping import TorqueLoop, linear_rows, read_states

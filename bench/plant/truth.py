@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bench.plant._pybullet import pb
-from bench.plant.layout import Layout
+from bench.plant.linktree import Layout
 from bench.plant.person import RangeModel
 from bench.plant.world import World, link_state
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from bench.device import assets_dir, load_device
 from bench.device.model import Device
-from bench.plant.layout import (
+from bench.plant.linktree import (
     MATERIALS,
     Inertial,
     JointSpec,

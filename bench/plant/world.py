@@ -20,7 +20,7 @@ from typing import Any
 from bench.device.model import Device
 from bench.errors import PlantError
 from bench.plant._pybullet import pb
-from bench.plant.layout import GRAVITY_M_S2, SIDES, Layout, split_layout
+from bench.plant.linktree import GRAVITY_M_S2, SIDES, Layout, split_layout
 from bench.plant.params import BODIES, JOINT_ORDER, coupled_handle
 from bench.plant.person import Rhythm
 from bench.plant.urdf import render

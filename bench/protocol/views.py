@@ -12,10 +12,12 @@ change.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from dataclasses import field as dc_field
 from typing import TYPE_CHECKING
 
+from bench.canbus.binding import ROLES
 from bench.device.axes import SERVO_AXES
 
 if TYPE_CHECKING:
@@ -42,10 +44,41 @@ class MessageView:
     device: str
     group: str
     fields: tuple[tuple[str, str], ...]
+    _signal_of: dict[str, str] = dc_field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_signal_of", {f: s for s, f in self.fields})
 
     def values(self, signals: Mapping[str, float]) -> dict[str, float]:
         """Decoded ``{signal: value}`` -> ``{field: value}`` for the bound signals."""
         return {f: signals[s] for s, f in self.fields if s in signals}
+
+    def signal(self, field: str) -> str:
+        """The DBC signal bound to ``field`` (KeyError naming the role when none is)."""
+        try:
+            return self._signal_of[field]
+        except KeyError:
+            raise KeyError(
+                f"the binding binds no role {self.device}.{self.group}.{field}"
+            ) from None
+
+    def has(self, field: str) -> bool:
+        """Whether a signal of this message is bound to ``field``."""
+        return field in self._signal_of
+
+    def signals(self, values: Mapping[str, float]) -> dict[str, float]:
+        """``{field: value}`` -> ``{signal: value}``, to encode; a field the binding leaves
+        out (an optional role, a torque limit say) is not sent, a field that is no role at
+        all (a typo) is a KeyError."""
+        sig = self._signal_of
+        out: dict[str, float] = {}
+        for f, v in values.items():
+            s = sig.get(f)
+            if s is not None:
+                out[s] = v
+            elif f"{self.device}.{self.group}.{f}" not in ROLES:
+                raise KeyError(f"no role {self.device}.{self.group}.{f} (known: bench.canbus.ROLES)")
+        return out
 
 
 def split_role(role: str) -> tuple[str, str, str]:
@@ -80,6 +113,10 @@ class Views:
                 if senders:
                     self._node_of[dev] = senders[0]
 
+    def __iter__(self) -> Iterator[MessageView]:
+        """Every message with a bound role."""
+        return iter(self._by_message.values())
+
     def view(self, message: str | None) -> MessageView | None:
         """The view of a message, or None when no role is bound into it."""
         return self._by_message.get(message) if message is not None else None
@@ -90,6 +127,10 @@ class Views:
             return self._by_device[(device, group)]
         except KeyError:
             raise KeyError(f"the binding binds no {group} message of '{device}'") from None
+
+    def out(self, device: str, group: str) -> MessageView:
+        """The view of a device's group: the message to send with its field -> signal map."""
+        return self._by_message[self.message(device, group)]
 
     def node_of(self, device: str) -> str:
         """The DBC node sending the device's heartbeat ("left.handle_x" -> "LeftHandleX")."""

@@ -52,10 +52,11 @@ from bench.scenario.record import (
     TailSample,
     ranges_array,
 )
+from bench.scenario.record.model import DEFAULT_DT_S
 
 log = logging.getLogger(__name__)
 
-SAMPLE_S = 0.005  # one record sample per control period
+SAMPLE_S = DEFAULT_DT_S  # one record sample per control period
 LOG_SUFFIX = ".log"  # candump text: diffable, and python-can reads it back
 #: a firmware that sends no Controller_Heartbeat for this long has gone silent
 SILENT_S = 0.5

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 from bench.controller.config import ControllerConfig
-from bench.controller.inputs import NODES, DriveIn
+from bench.controller.inputs import WATCHED, DriveIn
 from bench.controller.monitor import (
     Plausibility,
     Seen,
@@ -46,7 +46,7 @@ def _seen(now: float = 10.0, **changes: object) -> Seen:
         up_s=now,
         estop=False,
         booted=True,
-        heartbeat_t={n: now - 0.005 for n in NODES},
+        heartbeat_t={n: now - 0.005 for n in WATCHED},
         hmi_t=now - 0.005,
         drives=_drives(),
         setup_waiting=False,
@@ -75,9 +75,9 @@ def test_each_deadline_is_the_configs_not_one_cycle_more() -> None:
     ok = monitor(sm, _seen(hmi_t=10.0 - CFG.hmi_timeout_s + 0.001), CFG)
     late = monitor(sm, _seen(hmi_t=10.0 - CFG.hmi_timeout_s - 0.005), CFG)
     assert ok.found == () and [f.what for f in late.found] == ["HMI heartbeat"]
-    node = dict.fromkeys(NODES, 10.0) | {"RightForceSensor": 10.0 - CFG.node_timeout_s - 0.005}
+    node = dict.fromkeys(WATCHED, 10.0) | {"right.force": 10.0 - CFG.node_timeout_s - 0.005}
     out = monitor(sm, _seen(heartbeat_t=node), CFG)
-    assert [f.what for f in out.found] == ["RightForceSensor heartbeat"]
+    assert [f.what for f in out.found] == ["right.force heartbeat"]
     assert out.sm._pending_fault is FaultCode.DRIVE_HEARTBEAT
     late_t = 10.0 - CFG.status_timeout_s - 0.005
     out = monitor(sm, _seen(drives=_drives(status_t={"left.handle_phi": late_t})), CFG)
@@ -117,10 +117,10 @@ def test_the_force_cap_is_reported_once_per_excursion_and_only_while_moving() ->
 def test_boot_ends_when_every_node_was_heard_and_a_slow_one_is_named() -> None:
     out = monitor(_sm(State.BOOT), _seen(), CFG)
     assert out.sm.state is State.IDLE
-    silent = {n: 1.0 for n in NODES if n != "SafetyNode"}
+    silent = {n: 1.0 for n in WATCHED if n != "safety"}
     out = monitor(_sm(State.BOOT), _seen(up_s=CFG.boot_timeout_s + 1, heartbeat_t=silent), CFG)
     assert out.sm.state is State.BOOT and [(f.kind, f.what) for f in out.found] == [
-        ("boot_slow", "SafetyNode")
+        ("boot_slow", "safety")
     ]
 
 

@@ -14,7 +14,7 @@ import pytest
 from bench.device import assets_dir, load_device
 from bench.device.model import Device
 from bench.errors import PlantError
-from bench.plant.layout import build_layout
+from bench.plant.linktree import build_layout
 from bench.plant.urdf import URDF_NAME, compare, generate, main
 
 COMMITTED = assets_dir() / URDF_NAME

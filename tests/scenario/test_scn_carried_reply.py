@@ -40,7 +40,7 @@ def _run(tmp_path: Path, ran_before: bool) -> Any:
     def aged(rig: BenchRig) -> None:
         instrument(rig)
         ctrl = rig.firmware.controller  # type: ignore[attr-defined]
-        ctrl.reply = {"Command": 4, "Accepted": 1, "Reason": 0, "Sequence": 7}
+        ctrl.reply = {"command": 4, "accepted": 1, "reason": 0, "sequence": 7}
         if ran_before:
             rig.firmware.lockstep = False  # the rig decided to step it when it was made
 
