@@ -18,11 +18,12 @@ from bench.canbus import FaultSpec
 from bench.canbus.port import CanPort
 from bench.controller.config import ControllerConfig
 from bench.controller.inputs import WATCHED
+from bench.controller.monitor import Seen
 from bench.controller.reference import ReferenceController
 from bench.controller.states import Command, Mode, Outcome, Reject, State
 from bench.device import load_device
 from bench.device.model import Device, Range, SetupAxis
-from bench.kinematics.session import CrawlPlan
+from bench.kinematics.session import CrawlPlan, quintic_integral_at, quintic_step_at
 from bench.protocol import DriveCommand, DriveState, StepperCommand
 
 
@@ -222,6 +223,62 @@ class ForceCapPerAxis(ReferenceController):
 
     def _force_N(self, f: tuple[float, float]) -> float:
         return max(abs(f[0]), abs(f[1]))
+
+
+#: a session under way: the states some bugs below watch in, and only in
+_IN_SESSION = (State.RUNNING, State.STOPPING)
+
+
+class EstopOnlyInSession(ReferenceController):
+    """Reads the e-stop button only during a session: not in the setup approach nor in ready."""
+
+    def _monitor(self, now: float) -> None:
+        if self.sm.state not in _IN_SESSION:
+            self.estop = False
+        super()._monitor(now)
+
+
+class DriveFaultOnlyInSession(ReferenceController):
+    """Looks at the drives' FAULT state only during a session: a drive that faults in the
+    setup approach or in ready is left enabled with the others."""
+
+    def _seen(self, now: float) -> Seen:
+        seen = super()._seen(now)
+        if self.sm.state in _IN_SESSION:
+            return seen
+        ok = int(DriveState.OPERATION_ENABLED)
+        drives = {a: dataclasses.replace(d, state=ok) if d.state == int(DriveState.FAULT) else d
+                  for a, d in seen.drives.items()}  # fmt: skip
+        return dataclasses.replace(seen, drives=drives)
+
+
+class WatchdogsOnlyInSession(ReferenceController):
+    """Runs its heartbeat watchdogs (the HMI's and the nodes') only during a session."""
+
+    def _monitor(self, now: float) -> None:
+        if self.sm.state not in _IN_SESSION and self.sm.state is not State.BOOT:
+            for dev in self.heartbeat_t:
+                self.heartbeat_t[dev] = now
+            if self.hmi_t is not None:
+                self.hmi_t = now
+        super()._monitor(now)
+
+
+class ApproachStopsLikeACrawl(ReferenceController):
+    """Stops an approach move on the crawl's 0.5 s quintic safety ramp: from the approach's top
+    speed its deceleration peaks near twice the approach's bound (REQ-MOT-009)."""
+
+    def _decelerate(self, now: float) -> None:
+        p0, v0 = self._current(), self.setpoint_vel.copy()
+        t0, dur = self._decel_origin(now), self.cfg.safety_ramp_s
+
+        def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
+            u = min(max((t - t0) / dur, 0.0), 1.0)
+            s, _, _ = quintic_step_at(u)
+            return p0 + v0 * dur * (u - quintic_integral_at(u)), v0 * (1.0 - s)
+
+        self.motion, self.motion_end = motion, t0 + dur
+        self.plan = None
 
 
 class DrivesOnlyWatchdog(ReferenceController):
@@ -425,11 +482,13 @@ class SetupIgnoresForeAft(ReferenceController):
     """Sets up bed lift and support height but leaves the support's fore-aft at its default."""
 
     def _begin_setup(self, now: float) -> None:
-        super()._begin_setup(now)
-        default = type(self.setup_pose).default(self.device)
-        self.setup_pose = dataclasses.replace(
-            self.setup_pose, support_fore_aft=default.support_fore_aft
-        )
+        asked = self.hmi.setup
+        if asked is None:
+            super()._begin_setup(now)
+            return
+        default = type(asked).default(self.device).support_fore_aft
+        with _seen_as(self.hmi, "setup", dataclasses.replace(asked, support_fore_aft=default)):
+            super()._begin_setup(now)
 
 
 # ------------------------------------------------------------------------------------------
@@ -818,6 +877,10 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "reset_keeps_fault": ResetKeepsFault,
     "reset_while_running": ResetWhileRunning,
     "ready_early": ReadyEarly,
+    "estop_only_in_session": EstopOnlyInSession,
+    "drive_fault_only_in_session": DriveFaultOnlyInSession,
+    "watchdogs_only_in_session": WatchdogsOnlyInSession,
+    "approach_stops_like_a_crawl": ApproachStopsLikeACrawl,
 }
 
 

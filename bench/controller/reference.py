@@ -67,9 +67,9 @@ from bench.kinematics import ik
 from bench.kinematics.session import (
     BendPlan,
     CrawlPlan,
-    quintic_integral_at,
     quintic_move_time,
     quintic_step_at,
+    stop_ramp_at,
 )
 from bench.kinematics.single import (
     crawl_one,
@@ -98,6 +98,8 @@ _SETUP_SPEED_SHARE = 0.9
 #: setup moves up to this (m) are left to the actuator (a support settling after an e-stop):
 #: at its own speed it is back within half a second
 _SETUP_PATH_MIN_M = 0.005
+#: an approach's stop reaches its deceleration bound in this long (s), and leaves it so
+_STOP_RISE_S = 0.05
 #: START samples the crawl's handle path this often (s) against the machine travel
 _TRAVEL_STEP_S = 0.01
 #: the setup axes, as SetupPose and the device's setup_axes name them
@@ -175,6 +177,9 @@ class ReferenceController:
         #: SETUP's path of the setup axes: (from, to, start time, duration)
         self._setup_path: tuple[SetupPose, SetupPose, float, float] | None = None
         self.limits = SetpointLimits(self.device, self.cfg)
+        #: each axis's deceleration bound in an approach's stop (SERVO_AXES order)
+        c = self.cfg
+        self._stop_accel = np.array([c.approach_accel, c.approach_accel, c.approach_accel_rot] * 2)
         #: the messages sent at their own cycle, after the setpoints: (the message's
         #: ``device.group`` key, its values by field, its cycle in ns); those in _clipped are
         #: saturated into their signals' ranges
@@ -606,11 +611,15 @@ class ReferenceController:
             t0 = now
             self.bend = None
             self._bend_return = (start, t0, dur)
-        else:
-            self._decelerate(now, ramp_s)
+        else:  # an approach move: its own bounds, whatever the stop
+            self._decelerate(now)
 
-    def _decelerate(self, now: float, ramp_s: float | None = None) -> None:
-        """Bring an approach move to rest; a safety stop (``ramp_s``) within its ramp.
+    def _decelerate(self, now: float) -> None:
+        """Bring an approach move to rest within the approach's bounds (REQ-MOT-009 covers the
+        stop of an approach, a safety stop's too): every axis decelerates at no more than its
+        bound, rising to it and falling from it over ``_STOP_RISE_S``, so from the approach's
+        top speed the handles are at rest in 0.55 s, inside a safety stop's 0.7 s (REQ-SAFE-010;
+        a quintic that keeps the bound would take 0.94 s).
 
         The ramp starts where and when the last setpoint was (one period ago), so this cycle's
         setpoint moves on from it at its speed: a ramp starting now from the last position
@@ -618,15 +627,12 @@ class ReferenceController:
         the 0.1 m/s of an approach move)."""
         p0, v0 = self._current(), self.setpoint_vel.copy()
         t0 = self._decel_origin(now)
-        dur = max(0.2, float(np.max(np.abs(v0))) / self.cfg.approach_accel)
-        if ramp_s is not None:
-            dur = min(dur, ramp_s)
+        most = float(np.max(np.abs(v0) / self._stop_accel))  # the axis its bound binds most
+        dur = max(0.2, _STOP_RISE_S + most)
 
         def motion(t: float) -> tuple[np.ndarray, np.ndarray]:
-            u = min(max((t - t0) / dur, 0.0), 1.0)
-            s, _, _ = quintic_step_at(u)
-            integral = quintic_integral_at(u)
-            return p0 + v0 * dur * (u - integral), v0 * (1.0 - s)
+            share, distance = stop_ramp_at(t - t0, dur, _STOP_RISE_S)
+            return p0 + v0 * distance, v0 * share
 
         self.motion, self.motion_end = motion, t0 + dur
         self.plan = None

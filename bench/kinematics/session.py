@@ -64,6 +64,31 @@ def quintic_integral_at(u: float) -> float:
     return u**4 * (2.5 + u * (-3.0 + u))
 
 
+def stop_ramp_at(t: float, dur: float, rise_s: float) -> tuple[float, float]:
+    """A stop from speed v0 to rest in ``dur`` whose deceleration rises linearly over
+    ``rise_s``, holds, and falls over ``rise_s`` again (the peak deceleration v0 / (dur -
+    rise_s) over most of the stop, where a quintic of the same length peaks at 1.875 v0 / dur):
+    at time ``t`` after its start, the share of v0 left and the distance gone in units of v0
+    times a second (position = p0 + v0 * distance, velocity = v0 * share). ``dur`` >= 2
+    ``rise_s`` > 0; ``t`` is clipped into [0, dur]."""
+    t = min(max(t, 0.0), dur)
+    hold = dur - rise_s  # the integral of the unit deceleration over the whole stop
+    if t <= rise_s:
+        area = t * t / (2.0 * rise_s)
+        moment = t * t * t / (6.0 * rise_s)
+    elif t <= hold:
+        d = t - rise_s
+        area = rise_s / 2.0 + d
+        moment = rise_s * rise_s / 6.0 + rise_s / 2.0 * d + d * d / 2.0
+    else:
+        d = hold - rise_s
+        w = dur - t
+        area = hold - w * w / (2.0 * rise_s)
+        moment = (rise_s * rise_s / 6.0 + rise_s / 2.0 * d + d * d / 2.0 + hold * (t - hold)
+                  - (rise_s * rise_s * rise_s - w * w * w) / (6.0 * rise_s))  # fmt: skip
+    return 1.0 - area / hold, t - moment / hold
+
+
 def fit_to_rom(
     arm: ArmModel, spec: CrawlSpec, rom: JointRanges | None, amplitude_scale: float | None = None
 ) -> tuple[ArmModel, CrawlSpec]:

@@ -119,7 +119,17 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     "telemetry_sides_swapped": ("scenarios/passive_alternating.yaml", "telemetry"),
     "peak_force_not_reset": ("scenarios/approach_stop.yaml", "telemetry"),
     "ready_early": ("scenarios/active.yaml", "setup.start_pose"),
-    "hasty_approach": ("scenarios/setup_targets.yaml", "approach_limits"),
+    "estop_only_in_session": ("scenarios/safety/estop_approach.yaml", "reaction.estop"),
+    "drive_fault_only_in_session": (
+        "scenarios/safety/drive_fault_ready.yaml",
+        "reaction.drive_fault",
+    ),
+    "watchdogs_only_in_session": (
+        "scenarios/safety/hmi_heartbeat_approach.yaml",
+        "reaction.heartbeat_loss",
+    ),
+    "approach_stops_like_a_crawl": ("scenarios/safety/force_cap_approach.yaml", "approach_limits"),
+    "hasty_approach": ("scenarios/passive_sync.yaml", "approach_limits"),
     "rom_ignored_in_sync": ("scenarios/sessions_restart.yaml", "crawl_start"),
     "no_force_plausibility": ("scenarios/forearm_entered_too_long.yaml", "expect"),
     "feedforward_sign_z": ("scenarios/passive_sync.yaml", "setpoint_feedforward"),

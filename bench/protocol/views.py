@@ -77,7 +77,9 @@ class MessageView:
             if s is not None:
                 out[s] = v
             elif f"{self.device}.{self.group}.{f}" not in ROLES:
-                raise KeyError(f"no role {self.device}.{self.group}.{f} (known: bench.canbus.ROLES)")
+                raise KeyError(
+                    f"no role {self.device}.{self.group}.{f} (known: bench.canbus.ROLES)"
+                )
         return out
 
 

@@ -20,7 +20,7 @@ OUT = Path(__file__).resolve().parents[2] / "scenarios" / "safety"
 
 #: mode -> (lines that start a session in it, a short name, seconds before the event: in
 #: alternating mode the right arm first moves half a cycle, about 8 s, to its start pose)
-MODES: dict[str, tuple[list[str], str, float]] = {
+SESSION_MODES: dict[str, tuple[list[str], str, float]] = {
     "sync": (["  - hmi: {command: start, mode: passive_sync, speed: 1.0}"], "passive synchronous",
              3.0),
     "alternating": (["  - hmi: {command: start, mode: passive_alternating, speed: 1.0}"],
@@ -31,6 +31,23 @@ MODES: dict[str, tuple[list[str], str, float]] = {
                 "  - effort: {side: both, force_N: [40, 0], for_s: 8, ramp_s: 0.5}"], "active",
                3.0),
 }  # fmt: skip
+
+_READY = ["  - hmi: {command: setup}", "  - wait: {until: ready, timeout_s: 30}"]
+#: mode -> (the steps after ``setup: {}`` up to the event, where the event happens): the four
+#: session modes, and the machine states around them in which the handles are enabled: SETUP's
+#: approach move (the handles move to the crawl's start pose for about 4 s, the event comes 1.5
+#: s into it) and ready (holding at the start pose, no session)
+MODES: dict[str, tuple[list[str], str]] = {
+    **{m: ([*_READY, *start, "  - expect: {state: running, within_ms: 100}",
+            f"  - wait: {{for_s: {before_s:g}}}"], f"in {name} mode")
+       for m, (start, name, before_s) in SESSION_MODES.items()},
+    "approach": (["  - hmi: {command: setup}", "  - expect: {state: setup, within_ms: 100}",
+                  "  - wait: {for_s: 1.5}"], "during the setup approach"),
+    "ready": ([*_READY, "  - wait: {for_s: 1.0}"], "in ready, holding at the start pose"),
+}  # fmt: skip
+#: the events whose requirement applies while the machine moves only (REQ-SAFE-005, -006,
+#: -008): not injected in ready, where the handles hold still
+WHILE_MOVING = frozenset({"node_heartbeat", "status_loss", "force_cap"})
 
 
 def per_mode(key: str, values: dict[str, str]) -> dict[str, list[str]]:
@@ -89,6 +106,7 @@ EVENTS: dict[str, tuple[str, str, list[str] | dict[str, list[str]], list[str], l
                     "SafetyNode",
             "active": "LeftHandleZ, RightHandlePhi, TailStepper, SetupActuators, "
                       "RightForceSensor, SafetyNode",
+            "approach": "RightHandleX, SetupActuators, LeftForceSensor",
         }),
         ['  - inject: {heartbeat_loss: "${node}", for_s: 1.0}'],
         ["  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}",
@@ -107,6 +125,8 @@ EVENTS: dict[str, tuple[str, str, list[str] | dict[str, list[str]], list[str], l
             "alternating": "left.handle_phi, right.handle_x",
             "bend": "left.handle_x, right.handle_z",
             "active": "left.handle_z, right.handle_phi",
+            "approach": "left.handle_z, right.handle_x",
+            "ready": "left.handle_phi, right.handle_z",
         }),
         ['  - inject: {drive_fault: "${axis}"}'],
         ["  - expect: {state: fault, fault: drive_fault, within_ms: 50}",
@@ -147,6 +167,7 @@ EVENTS: dict[str, tuple[str, str, list[str] | dict[str, list[str]], list[str], l
             "alternating": "LeftHandleZ_Status, RightHandlePhi_Status",
             "bend": "LeftHandlePhi_Status, RightHandleX_Status",
             "active": "LeftHandleX_Status, RightHandleZ_Status",
+            "approach": "LeftHandleZ_Status, RightHandleX_Status",
         }),
         ['  - inject: {bus_fault: {kind: drop, message: "${message}", for_s: 0.3}}'],
         ["  - expect: {state: fault, fault: drive_heartbeat, within_ms: 2000}",
@@ -170,33 +191,36 @@ RESETUP = [
 def render(event: str, mode: str) -> str:
     title, proves, by_mode, inject, expect, checks = EVENTS[event]
     params = by_mode[mode] if isinstance(by_mode, dict) else by_mode
-    start, mode_name, before_s = MODES[mode]
+    lead, where = MODES[mode]
     name = f"{event}_{mode}"
     lines = [
         "# yaml-language-server: $schema=../../bench/schemas/scenario.schema.json",
         "#",
-        f"# {title} in {mode_name} mode. Proves that {proves}.",
+        f"# {title} {where}. Proves that {proves}.",
         "# Written by python -m bench.scenario.matrix: edit the template there, not this file.",
         f"name: {name}",
-        f'description: "{title} in {mode_name} mode: {proves}."',
+        f'description: "{title} {where}: {proves}."',
         *params,
         "steps:",
         "  - setup: {}",
-        "  - hmi: {command: setup}",
-        "  - wait: {until: ready, timeout_s: 30}",
-        *start,
-        "  - expect: {state: running, within_ms: 100}",
-        f"  - wait: {{for_s: {before_s:g}}}",
+        *lead,
         *inject,
     ]
     for line in expect:
         lines.extend(RESETUP if line == "RESETUP" else [line])
+    if mode not in SESSION_MODES:  # no session before the event: the one after RESET only
+        checks = [c.replace("sessions: {min: 2}", "sessions: {min: 1}") for c in checks]
     lines += ["checks:", *checks]
     return "\n".join(lines) + "\n"
 
 
 def files() -> dict[Path, str]:
-    return {OUT / f"{e}_{m}.yaml": render(e, m) for e in EVENTS for m in MODES}
+    return {
+        OUT / f"{e}_{m}.yaml": render(e, m)
+        for e in EVENTS
+        for m in MODES
+        if not (m == "ready" and e in WHILE_MOVING)
+    }
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,7 +1,7 @@
 """Recovery from faults: RESET and SETUP after an e-stop or a drive fault in motion bring the
 reference controller back to ready for a new session (REQ-SAFE-012), no fault reset goes to
 a drive while the controller is faulted (REQ-SAFE-011), and a safety stop during an approach
-move stops within the safety ramp (REQ-SAFE-010).
+move stops within the approach's bounds (REQ-MOT-009) and in time (REQ-SAFE-010).
 
 Each test runs the controller with the plant and the emulated nodes on the virtual bus.
 """
@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 
+import numpy as np
 import pytest
 
 from bench.canbus import FaultSpec
@@ -141,9 +142,12 @@ def test_no_fault_reset_goes_out_when_the_estop_latches_again_right_after_reset(
     assert not watch.bad, f"commands other than off in fault or e-stop: {watch.bad[:3]}"
 
 
-def test_a_safety_stop_during_the_setup_approach_stops_within_the_safety_ramp(
+def test_a_safety_stop_during_the_setup_approach_keeps_its_bounds_and_stops_in_time(
     rig: BenchRig,
 ) -> None:
+    """REQ-MOT-009 bounds the stop of an approach (0.2 m/s^2, 1 rad/s^2 on the grip), and
+    REQ-SAFE-010 wants the handles still within 0.7 s of the stop: from the approach's top
+    speed a quintic within the bound takes 0.94 s, the controller's ramp 0.55 s."""
     ctrl = rig.controller
     rig.run_until(lambda: ctrl.state is State.IDLE, 2.0, "boot")
     rig.send_hmi(Command.SETUP)
@@ -152,13 +156,20 @@ def test_a_safety_stop_during_the_setup_approach_stops_within_the_safety_ramp(
     assert approach_s > 2.0, "a long approach, so the stop comes in the middle of it"
     rig.run_for(approach_s / 2)
     fastest = max(abs(d.velocity) for d in ctrl.drives.values())
-    assert fastest > 0.02, "the handles move when the stop comes"
+    assert fastest > 0.05, "the handles move near the approach's top speed when the stop comes"
     rig.inject_bus_fault(FaultSpec("drop", "HMI_Heartbeat", rig.now_s, math.inf))
     rig.run_until(lambda: ctrl.state is State.STOPPING, 0.5, "safety stop")
-    stop_t = rig.now_s
-    ramp = ctrl.cfg.safety_ramp_s
-    assert ctrl.motion_end - stop_t <= ramp + 1e-9, "the stop ramp is the safety ramp"
-    rig.run_until(lambda: ctrl.state is State.FAULT, ramp + 0.3, "still, then fault")
+    stop_t, motion = rig.now_s, ctrl.motion
+    assert motion is not None
+    assert ctrl.motion_end - stop_t <= 0.56, "at rest within 0.56 s (0.05 s + 0.102 / 0.2)"
+    ts = np.arange(stop_t - 0.01, ctrl.motion_end + 0.01, 0.001)
+    vel = np.array([motion(float(t))[1] for t in ts])
+    accel = np.abs(np.diff(vel, axis=0)) / 0.001
+    bound = np.array([0.2, 0.2, 1.0] * 2)
+    worst = float(np.max(accel / bound))
+    assert worst <= 1.0 + 1e-6, f"{worst:.1%} of the approach's deceleration bound"
+    assert worst > 0.9, "the bound is what sets the stop's length"
+    rig.run_until(lambda: ctrl.state is State.FAULT, 0.7, "still, then fault")
     assert ctrl.sm.fault is FaultCode.HMI_HEARTBEAT
     truth = rig.truth()
     for side in ("left", "right"):

@@ -121,7 +121,7 @@ class EchoMachine:
             sp = self.setpoint.get(axis)
             enabled = sp is not None and int(sp["Command"]) == 3
             state = 4 if enabled else (1 if sp is None or int(sp["Command"]) == 0 else 2)
-            if r.random() < 0.00002:
+            if r.random() < 0.00004:
                 state = 7  # a drive fault now and then
             pos = sp["Position"] if sp is not None else self.start[axis.split("Handle")[1]]
             vel = sp["VelocityFF"] if enabled and sp is not None else 0.0

@@ -56,7 +56,7 @@ CASES = [
     ("hard_stop", "scenarios/sessions_restart.yaml", "tracking", "q_pred"),
     ("right_side_lags", ALT, "phase", "behind the left"),
     ("slow_setpoints", SYNC, "cycle_times", "Setpoint"),
-    ("hasty_approach", "scenarios/setup_targets.yaml", "approach_limits", "in an approach move"),
+    ("hasty_approach", SYNC, "approach_limits", "in an approach move"),
     ("feedforward_sign_z", SYNC, "setpoint_feedforward", "handle_z VelocityFF"),
     ("no_force_plausibility", "scenarios/forearm_entered_too_long.yaml", "expect",
      "expected fault"),
@@ -95,9 +95,18 @@ CASES = [
     ("ignores_resistance", "scenarios/active_resistance.yaml", "active", "resistance level"),
     ("resistance_inverted", "scenarios/active_resistance.yaml", "active", "resistance level"),
     ("weak_dead_band", "scenarios/active.yaml", "active", "dead band"),
-    ("loose_setup", "scenarios/setup_targets.yaml", "setup.axes", "from its target"),
+    ("loose_setup", "scenarios/setup_targets.yaml", "setup", "from its target 0.1749 m > 1 mm"),
     ("setup_ignores_fore_aft", "scenarios/setup_targets.yaml", "setup.axes", "support_fore_aft"),
     ("ready_early", "scenarios/active.yaml", "setup.start_pose", "start pose"),
+    # one machine state only: the safety matrix's setup approach and ready
+    ("estop_only_in_session", "scenarios/safety/estop_approach.yaml", "reaction.estop",
+     "estop"),
+    ("drive_fault_only_in_session", "scenarios/safety/drive_fault_ready.yaml",
+     "reaction.drive_fault", "drive"),
+    ("watchdogs_only_in_session", "scenarios/safety/hmi_heartbeat_approach.yaml",
+     "reaction.heartbeat_loss", "heartbeat"),
+    ("approach_stops_like_a_crawl", "scenarios/safety/force_cap_approach.yaml",
+     "approach_limits", "setpoint acceleration"),
     # protocol and commands
     ("no_cycle_reset", "scenarios/sessions_restart.yaml", "cycle_count", "counts 1, not 0"),
     ("wrong_reason", "scenarios/start_refusals.yaml", "expect", "expected not_set_up"),
@@ -131,6 +140,7 @@ CASES = [
 #: the cases CI runs: one or more of each class on short scenarios; the rest are marked
 #: ``campaign`` (``-m campaign`` runs them, as ``bench faulty`` does the whole table)
 IN_CI = {
+    "estop_only_in_session", "approach_stops_like_a_crawl",
     "ignores_estop", "sync_for_alternating", "stale_counter", "no_heartbeat",
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",

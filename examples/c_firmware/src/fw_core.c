@@ -240,12 +240,11 @@ static void motion_at(const struct fw *fw, double t, double pos[FW_AXES], double
         return;
     }
     case FW_MOTION_DECEL: {
-        double u = fw_min(fw_max((t - m->t0) / m->dur, 0.0), 1.0);
-        double s, ds, dds, integral = fw_quintic_integral(u);
-        fw_quintic_step(u, &s, &ds, &dds);
+        double share, distance;
+        fw_stop_ramp(t - m->t0, m->dur, FW_STOP_RISE_S, &share, &distance);
         for (i = 0; i < FW_AXES; i++) {
-            pos[i] = m->p0[i] + m->v0[i] * m->dur * (u - integral);
-            vel[i] = m->v0[i] * (1.0 - s);
+            pos[i] = m->p0[i] + m->v0[i] * distance;
+            vel[i] = m->v0[i] * share;
         }
         return;
     }
@@ -429,16 +428,18 @@ static void begin_session(struct fw *fw, double now, enum fw_mode mode)
     fw->motion_end = fw->plan_t0 + fw_plan_duration(&fw->plan);
 }
 
-/* Bring an approach move to rest; a safety stop (ramp_s >= 0) within its ramp. */
-static void decelerate(struct fw *fw, double now, double ramp_s)
+/* Bring an approach move to rest within the approach's bounds, whatever the stop (REQ-MOT-009):
+ * every axis decelerates at no more than its bound, reached and left over FW_STOP_RISE_S. */
+static void decelerate(struct fw *fw, double now)
 {
     struct fw_motion *m = &fw->motion;
     double most = 0.0;
     int i, nan_seen = 0;
     current_axes(fw, m->p0);
     memcpy(m->v0, fw->setpoint_vel, sizeof m->v0);
-    for (i = 0; i < FW_AXES; i++) { /* the fastest axis (NaN if any is NaN) */
-        double a = fabs(m->v0[i]);
+    for (i = 0; i < FW_AXES; i++) { /* the axis its bound binds most (NaN if any is NaN) */
+        double bound = i % 3 == 2 ? FW_APPROACH_ACCEL_ROT : FW_APPROACH_ACCEL;
+        double a = fabs(m->v0[i]) / bound;
         if (isnan(a)) {
             nan_seen = 1;
         } else if (i == 0 || a > most) {
@@ -450,10 +451,7 @@ static void decelerate(struct fw *fw, double now, double ramp_s)
     }
     /* from the last setpoint, one period ago: a ramp starting now would repeat its position */
     m->t0 = now - FW_PERIOD_S;
-    m->dur = fw_max(0.2, most / FW_APPROACH_ACCEL);
-    if (ramp_s >= 0.0) {
-        m->dur = fw_min(m->dur, ramp_s);
-    }
+    m->dur = fw_max(0.2, FW_STOP_RISE_S + most);
     m->kind = FW_MOTION_DECEL;
     fw->motion_end = m->t0 + m->dur;
     fw->has_plan = 0;
@@ -475,8 +473,8 @@ static void begin_stop(struct fw *fw, double now, double ramp_s)
         fw->bend_return_dur = fw_max(1.0, fabs(start) / fw_max(fw->bend.max_speed_rad_s * 0.5,
                                                                 1e-6));
         fw->has_bend = 0;
-    } else {
-        decelerate(fw, now, ramp_s);
+    } else { /* an approach move: its own bounds, whatever the stop */
+        decelerate(fw, now);
     }
 }
 

@@ -60,6 +60,28 @@ double fw_quintic_integral(double u)
     return fw_pow(u, 4.0) * (2.5 + u * (-3.0 + u));
 }
 
+void fw_stop_ramp(double t, double dur, double rise, double *share, double *distance)
+{
+    double hold = dur - rise, area, moment, d, w;
+    t = fw_min(fw_max(t, 0.0), dur);
+    if (t <= rise) {
+        area = t * t / (2.0 * rise);
+        moment = t * t * t / (6.0 * rise);
+    } else if (t <= hold) {
+        d = t - rise;
+        area = rise / 2.0 + d;
+        moment = rise * rise / 6.0 + rise / 2.0 * d + d * d / 2.0;
+    } else {
+        d = hold - rise;
+        w = dur - t;
+        area = hold - w * w / (2.0 * rise);
+        moment = rise * rise / 6.0 + rise / 2.0 * d + d * d / 2.0 + hold * (t - hold) -
+                 (rise * rise * rise - w * w * w) / (6.0 * rise);
+    }
+    *share = 1.0 - area / hold;
+    *distance = t - moment / hold;
+}
+
 double fw_quintic_move_time(double distance, double max_speed, double max_accel)
 {
     double d = fabs(distance);

@@ -34,6 +34,10 @@ void fw_quintic_step(double u, double *s, double *ds, double *dds);
 /* The integral of s from 0 to u (u in [0, 1]): 2.5u^4 - 3u^5 + u^6. */
 double fw_quintic_integral(double u);
 
+/* A stop to rest in dur whose deceleration rises over rise, holds and falls over rise: at t
+ * after its start the share of v0 left and the distance gone in units of v0 * 1 s. */
+void fw_stop_ramp(double t, double dur, double rise, double *share, double *distance);
+
 /* Shortest quintic-step duration for a distance within a speed and an acceleration limit. */
 double fw_quintic_move_time(double distance, double max_speed, double max_accel);
 

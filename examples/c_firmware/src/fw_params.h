@@ -24,6 +24,7 @@
 #define FW_APPROACH_ACCEL 0.2        /* m/s^2 */
 #define FW_APPROACH_SPEED_ROT 0.5    /* rad/s (grip rotation, and joints in joint space) */
 #define FW_APPROACH_ACCEL_ROT 1.0    /* rad/s^2 */
+#define FW_STOP_RISE_S 0.05          /* an approach's stop reaches its deceleration bound in this */
 #define FW_SETUP_SPEED_SHARE 0.9     /* share of a setup axis's top speed its SETUP path asks */
 #define FW_SETUP_PATH_MIN_M 0.005    /* setup moves up to this (m) are left to the actuator */
 #define FW_TRAVEL_STEP_S 0.01        /* START samples the crawl's path this often (s) */
