@@ -281,6 +281,15 @@ class ApproachStopsLikeACrawl(ReferenceController):
         self.plan = None
 
 
+class ActiveLeftForceTwice(ReferenceController):
+    """Active mode reads the left handle's force for both sides (the left index copied): a
+    pull of both arms moves the crawl right, one arm alone does not."""
+
+    def _active(self, now: float) -> None:  # its tare, taken in here, is the left's twice too
+        with _seen_as(self, "force", {side: self.force["left"] for side in self.force}):
+            super()._active(now)
+
+
 class DrivesOnlyWatchdog(ReferenceController):
     """Watches the heartbeats of the servo drives only, not of the other nodes."""
 
@@ -881,6 +890,7 @@ FAULTS: dict[str, Callable[[CanPort, Device], ReferenceController]] = {
     "drive_fault_only_in_session": DriveFaultOnlyInSession,
     "watchdogs_only_in_session": WatchdogsOnlyInSession,
     "approach_stops_like_a_crawl": ApproachStopsLikeACrawl,
+    "active_left_force_twice": ActiveLeftForceTwice,
 }
 
 

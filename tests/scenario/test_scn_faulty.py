@@ -107,6 +107,7 @@ CASES = [
      "reaction.heartbeat_loss", "heartbeat"),
     ("approach_stops_like_a_crawl", "scenarios/safety/force_cap_approach.yaml",
      "approach_limits", "setpoint acceleration"),
+    ("active_left_force_twice", "scenarios/active_one_side.yaml", "active", "admittance"),
     # protocol and commands
     ("no_cycle_reset", "scenarios/sessions_restart.yaml", "cycle_count", "counts 1, not 0"),
     ("wrong_reason", "scenarios/start_refusals.yaml", "expect", "expected not_set_up"),
