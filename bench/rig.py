@@ -210,6 +210,11 @@ class BenchRig:
         """Call ``fn(message, t_s)`` with every frame the bench side puts on the bus."""
         self.host.port.tx_taps.append(fn)
 
+    @property
+    def rx_stats(self) -> Any:
+        """The bench side's receive counts: frames accepted, rejected (by reason), sent."""
+        return self.host.port.stats
+
     def truth(self) -> Any:
         """The simulator's ground truth now (:meth:`SimulatedPlant.ground_truth`): checks only."""
         return self.plant.ground_truth()

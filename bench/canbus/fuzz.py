@@ -278,7 +278,7 @@ def _rig(log_path: Path, seed: int, current: list[Session]) -> tuple[Any, Any]:
 
 def _close(rig: Any, attacker_bus: Any) -> int:
     """Close both; the frames the bench's port sent and received (what its log must hold)."""
-    stats = rig.host.port.stats
+    stats = rig.rx_stats
     try:
         attacker_bus.shutdown()
     finally:
@@ -291,7 +291,7 @@ def _session(rig: Any, attacker: Attacker, out: Session, frames: int, per_step: 
 
     ctrl = rig.controller
     wall0, sim0 = time.perf_counter(), rig.now_s
-    host0 = Counter(rig.host.port.stats.rejected)
+    host0 = Counter(rig.rx_stats.rejected)
     ctrl0 = Counter(ctrl.port.stats.rejected)
     errors0 = len(ctrl.errors)
     _to_session(rig, Mode[out.mode.upper()])
@@ -309,7 +309,7 @@ def _session(rig: Any, attacker: Attacker, out: Session, frames: int, per_step: 
         out.safe_after_s = rig.now_s - t_attack
     out.final_state, out.final_fault = ctrl.state.name, ctrl.sm.fault.name
     out.errors.extend(ctrl.errors[errors0:])
-    out.host_rejected = Counter(rig.host.port.stats.rejected) - host0
+    out.host_rejected = Counter(rig.rx_stats.rejected) - host0
     out.controller_rejected = Counter(ctrl.port.stats.rejected) - ctrl0
     out.sim_s, out.wall_s = rig.now_s - sim0, time.perf_counter() - wall0
 

@@ -441,7 +441,7 @@ class ScenarioRun:
 
     def _finalise(self, rig: BenchRig) -> RunRecord:
         b = self.builder
-        b.rx_stats(rig.host.port.stats)
+        b.rx_stats(rig.rx_stats)
         b.bus_load_mean(100.0 * rig.meter.mean_load(max(rig.now_s, 1e-9)))
         b.wall_clock_lag(rig.lag)
         record = b.finalise()

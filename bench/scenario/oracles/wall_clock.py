@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from bench.canbus.binding import load_binding
 from bench.report.results import CheckResult
 from bench.requirements import nominal_si
 from bench.scenario.model import Check
@@ -19,14 +20,20 @@ from bench.scenario.oracles import CheckKind, register
 from bench.scenario.oracles.common import not_judged, obj, result
 from bench.scenario.record import RunRecord
 
-#: the drive status cycle (the DBC's), taken off the status deadline: a frame due just before
-#: the deadline must still be in time
-STATUS_CYCLE_S = 0.005
+
+def status_cycle_s() -> float:
+    """The drives' status cycle, the DBC's (through the shipped binding's roles)."""
+    binding = load_binding()
+    cycle = binding.codec.spec(binding.message("left.handle_x.status.position")).cycle_s
+    if not cycle:
+        raise ValueError("the DBC gives the drives' status no cycle time")
+    return cycle
 
 
 def max_lag_s() -> float:
-    """How late the bench may run on the wall clock before its own frames may miss a deadline."""
-    return round(nominal_si("REQ-SAFE-006") - STATUS_CYCLE_S, 9)
+    """How late the bench may run on the wall clock before its own frames may miss a deadline:
+    the status deadline less one status cycle (a frame due just before it must be in time)."""
+    return round(nominal_si("REQ-SAFE-006") - status_cycle_s(), 9)
 
 
 def wall_clock(record: RunRecord, check: Check) -> CheckResult:
