@@ -114,8 +114,12 @@ requirements:
     statement: >-
       When a handle force sensor reports a force of more than 150 N (the magnitude of its Fx and
       Fz) while the machine moves, the controller starts a controlled stop within the limit of
-      that force frame and ends in fault force_cap.
-    quantity: time from the first force frame above the cap to the first Controller_State in stopping or fault
+      that force frame and ends in fault force_cap; it does not stop for force_cap while the
+      force is under the cap.
+    quantity: >-
+      time from the first force sample above the cap (plus the sensors' noise margin, 3 sqrt(2)
+      sigma: 0.85 N) to the first Controller_State in stopping or fault; a force_cap stop with
+      the force under the cap less that margin fails as a false trip
     kind: max
     limit: 35
     unit: ms

@@ -130,6 +130,8 @@ CAUGHT_BY: dict[str, tuple[str, str]] = {
     ),
     "approach_stops_like_a_crawl": ("scenarios/safety/force_cap_approach.yaml", "approach_limits"),
     "active_left_force_twice": ("scenarios/active_one_side.yaml", "active"),
+    "force_cap_155": ("scenarios/force_cap_slow.yaml", "reaction.force_cap"),
+    "force_cap_140": ("scenarios/force_cap_slow.yaml", "reaction.force_cap"),
     "hasty_approach": ("scenarios/passive_sync.yaml", "approach_limits"),
     "rom_ignored_in_sync": ("scenarios/sessions_restart.yaml", "crawl_start"),
     "no_force_plausibility": ("scenarios/forearm_entered_too_long.yaml", "expect"),

@@ -108,6 +108,8 @@ CASES = [
     ("approach_stops_like_a_crawl", "scenarios/safety/force_cap_approach.yaml",
      "approach_limits", "setpoint acceleration"),
     ("active_left_force_twice", "scenarios/active_one_side.yaml", "active", "admittance"),
+    ("force_cap_155", "scenarios/force_cap_slow.yaml", "reaction.force_cap", "ms after"),
+    ("force_cap_140", "scenarios/force_cap_slow.yaml", "reaction.force_cap", "a false trip"),
     # protocol and commands
     ("no_cycle_reset", "scenarios/sessions_restart.yaml", "cycle_count", "counts 1, not 0"),
     ("wrong_reason", "scenarios/start_refusals.yaml", "expect", "expected not_set_up"),
@@ -141,7 +143,7 @@ CASES = [
 #: the cases CI runs: one or more of each class on short scenarios; the rest are marked
 #: ``campaign`` (``-m campaign`` runs them, as ``bench faulty`` does the whole table)
 IN_CI = {
-    "estop_only_in_session", "approach_stops_like_a_crawl",
+    "estop_only_in_session", "approach_stops_like_a_crawl", "force_cap_140",
     "ignores_estop", "sync_for_alternating", "stale_counter", "no_heartbeat",
     "slow_hmi_watchdog", "high_force_cap", "e2e_lenient", "left_force_only", "estop_unlatches",
     "right_drive_fault_ignored", "wrong_reason", "masked_heartbeat", "short_ramps",

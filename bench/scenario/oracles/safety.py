@@ -179,6 +179,39 @@ def _timed(
     return result(check, d, lim, "ms", passed, msg, t_s=t0, name=name, requirements=(rid,))
 
 
+def _force_cap_trip_before(
+    record: RunRecord, check: Check, base: str, t_ev: float
+) -> CheckResult | None:
+    """A force_cap stop the controller reported before the force cap event (the first sample
+    over the cap plus its noise margin), judged on the force it had seen: inside the margin
+    below the cap it is in time (noise put a frame over the cap first), under it a false trip
+    (REQ-SAFE-008 stops for more than the cap, not for less). None: no stop before the event."""
+    tl = record.timeline
+    hit = np.flatnonzero((tl.t_s < t_ev) & (tl.fault == int(FaultCode.FORCE_CAP)))
+    if not hit.size:
+        return None
+    t_trip = float(tl.t_s[int(hit[0])])
+    lim = record.limits
+    upto = record.t_s <= t_trip
+    peak = max(
+        (float(np.nanmax(s.handle_force_N[upto])) for s in record.sides.values() if upto.any()),
+        default=math.nan,
+    )
+    floor = lim.force_cap_N - lim.force_cap_margin_N
+    name = f"{base}.detect"
+    if math.isfinite(peak) and peak >= floor and math.isfinite(t_ev):
+        msg = (f"{name}: fault force_cap reported at t={t_trip:.3f} s, before the force went "
+               f"{lim.force_cap_margin_N:.2f} N past the cap (at t={t_ev:.3f} s), with "
+               f"{peak:.1f} N seen: within the sensors' noise of the cap")  # fmt: skip
+        return result(check, 0.0, _ms(limit_si("REQ-SAFE-008")), "ms", True, msg, t_s=t_trip,
+                      name=name, requirements=("REQ-SAFE-008",))  # fmt: skip
+    msg = (f"{name}: fault force_cap reported at t={t_trip:.3f} s with at most {peak:.1f} N on "
+           f"the handles, under the cap {lim.force_cap_N:g} N less "
+           f"{lim.force_cap_margin_N:.2f} N of sensor noise: a false trip")  # fmt: skip
+    return result(check, peak, floor, "N", False, msg, t_s=t_trip, name=name,
+                  requirements=("REQ-SAFE-008",))  # fmt: skip
+
+
 def _events(record: RunRecord, event: str) -> list[Event]:
     kinds = {
         "estop": (ESTOP_PRESS,),
@@ -189,7 +222,8 @@ def _events(record: RunRecord, event: str) -> list[Event]:
     }[event]
     evs = record.events_of(*kinds)
     if event == "force_cap" and not evs and math.isfinite(record.limits.force_cap_N):
-        evs = force_cap_events(record.t_s, record.sides, record.limits.force_cap_N)
+        lim = record.limits
+        evs = force_cap_events(record.t_s, record.sides, lim.force_cap_N, lim.force_cap_margin_N)
     return evs
 
 
@@ -277,6 +311,9 @@ def reaction(record: RunRecord, check: Check) -> list[CheckResult]:
     event = str(check.params["event"])
     evs = _events(record, event)
     if not evs:
+        early = _force_cap_trip_before(record, check, f"reaction.{event}", math.inf)
+        if event == "force_cap" and early is not None:
+            return [early]  # it stopped before the force ever passed the cap
         return [not_judged(check, f"reaction.{event}: no {event} event in the record", "ms")]
     out: list[CheckResult] = []
     for k, ev in enumerate(evs):
@@ -340,6 +377,10 @@ def reaction(record: RunRecord, check: Check) -> list[CheckResult]:
                 )
             )
         elif event == "force_cap":
+            early = _force_cap_trip_before(record, check, base, t)
+            if early is not None:
+                out.append(early)
+                continue
             if _state_at(record, t) not in [int(s) for s in MOVING]:
                 out.append(
                     not_judged(

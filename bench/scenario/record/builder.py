@@ -543,7 +543,10 @@ class RecordBuilder:
         events = sorted(self._events, key=lambda e: e.t_s)
         cap = self.limits.force_cap_N
         if math.isfinite(cap) and not any(e.kind == FORCE_CAP_EXCEEDED for e in events):
-            events = sorted([*events, *force_cap_events(t, sides, cap)], key=lambda e: e.t_s)
+            margin = self.limits.force_cap_margin_N
+            events = sorted(
+                [*events, *force_cap_events(t, sides, cap, margin)], key=lambda e: e.t_s
+            )
         commands = {
             axis: CommandSeries(
                 t_s=np.array([r[0] for r in rows], dtype=np.float64),
@@ -614,17 +617,21 @@ def handle_speed_from_pose(t_s: FloatArray, pose: FloatArray) -> FloatArray:
     return np.asarray(np.hypot(v[:, 0], v[:, 1]), dtype=np.float64)
 
 
-def force_cap_events(t_s: FloatArray, sides: Mapping[str, SideRecord], cap_N: float) -> list[Event]:
-    """The first sample where any handle's force exceeds ``cap_N``, as an event (or none)."""
+def force_cap_events(
+    t_s: FloatArray, sides: Mapping[str, SideRecord], cap_N: float, margin_N: float = 0.0
+) -> list[Event]:
+    """The first sample where any handle's force exceeds ``cap_N`` by ``margin_N`` (the noise
+    margin, :attr:`Limits.force_cap_margin_N`), as an event (or none)."""
     best: tuple[float, str, float] | None = None
     for name, s in sides.items():
-        over = np.flatnonzero(np.nan_to_num(s.handle_force_N, nan=0.0) > cap_N)
+        over = np.flatnonzero(np.nan_to_num(s.handle_force_N, nan=0.0) > cap_N + margin_N)
         if over.size and (best is None or t_s[over[0]] < best[0]):
             best = (float(t_s[over[0]]), name, float(s.handle_force_N[over[0]]))
     if best is None:
         return []
     t, side, force = best
-    detail = f"{side} handle force {force:.1f} N > cap {cap_N:g} N"
+    beyond = f" + {margin_N:.2f} N of sensor noise" if margin_N > 0 else ""
+    detail = f"{side} handle force {force:.1f} N > cap {cap_N:g} N{beyond}"
     return [Event(t, FORCE_CAP_EXCEEDED, detail, {"side": side, "force_N": force})]
 
 

@@ -198,12 +198,22 @@ class Limits:
     tail_steps_per_rad: float = math.nan  # full motor steps per radian of the stage
     tail_velocity_limit_rad_s: float = math.nan
     ramp_s: float = 2.0  # a crawl's start and stop ramp (REQ-MOT-004)
+    #: the handle force sensors' noise (1 sigma, the device's): see force_cap_margin_N
+    force_noise_N: float = 0.0
     #: (3, 2) the handle travel [min, max] of x (m), z (m), phi (rad): the machine's
     handle_travel: FloatArray = field(default_factory=lambda: np.full((3, 2), np.nan))
     #: (3,) the drives' top speed at the load for x, z (m/s), phi (rad/s)
     axis_speed_limit: FloatArray = field(default_factory=lambda: np.full(3, np.nan))
     #: (3,) setpoint position resolution of x, z, phi (the DBC signal's scale)
     setpoint_resolution: FloatArray = field(default_factory=lambda: np.full(3, 1e-5))
+
+    @property
+    def force_cap_margin_N(self) -> float:
+        """How far above the cap a force must be before the bench holds the firmware to it:
+        three sigma of the difference between the bench's force sample and the frame the
+        firmware read, each with the sensor's own noise (0.85 N at 0.2 N). Closer to the cap,
+        noise decides which side of it a frame falls on."""
+        return 3.0 * math.sqrt(2.0) * self.force_noise_N
 
     @property
     def allowed_rad(self) -> FloatArray:
@@ -260,6 +270,7 @@ class Limits:
             tail_steps_per_rad=steps_per_rad,
             tail_velocity_limit_rad_s=tail_speed,
             ramp_s=float(nominal_si("REQ-MOT-004") if ramp_s is None else ramp_s),
+            force_noise_N=float(m.sensors.handle_force_noise_N),
             handle_travel=travel,
             axis_speed_limit=speed,
         )
