@@ -165,3 +165,33 @@ def test_a_frozen_counter_every_second_frame_is_three_in_a_row() -> None:
     r = _results(_isolated("freeze_counter", 2, None), "bus_fault")
     assert not any(x.passed for x in r.values()), [x.message for x in r.values()]
     assert any("the third bad LeftHandleX_Status" in x.message for x in r.values())
+
+
+def _tripped_at_5s(before_N: float, after_N: float | None) -> RunRecord:
+    """A force_cap stop reported at 5.01 s with ``before_N`` on the right handle from 4.9 s,
+    then ``after_N`` from 5.3 s (None: it stays at ``before_N``); sensor noise 0.2 N."""
+    rec = stopping_record("force_cap_exceeded", 5.0, stop="ramp", stop_delay_s=0.01,
+                          fault=int(FaultCode.FORCE_CAP))  # fmt: skip
+    rec.events.clear()
+    rec.limits.force_noise_N = 0.2
+    tl = rec.timeline
+    tl.fault[(tl.t_s >= 5.01) & (tl.state == State.STOPPING)] = int(FaultCode.FORCE_CAP)
+    f = rec.sides["right"].handle_force_N
+    f[rec.t_s >= 4.9] = before_N
+    if after_N is not None:
+        f[rec.t_s >= 5.3] = after_N
+    return rec
+
+
+def test_a_force_cap_stop_inside_the_noise_margin_is_in_time_under_it_a_false_trip() -> None:
+    cap, margin = 200.0, 3.0 * 2.0**0.5 * 0.2
+    near = _results(_tripped_at_5s(cap - 0.5, 300.0), "force_cap")["detect"]
+    assert near.passed and "within the sensors' noise of the cap" in near.message, near.message
+    low = _results(_tripped_at_5s(cap - margin - 1.0, 300.0), "force_cap")["detect"]
+    assert not low.passed and "a false trip" in low.message, low.message
+    assert low.requirements == ("REQ-SAFE-008",)
+    never = O.judge_check(_tripped_at_5s(cap - 10.0, None), check("reaction", event="force_cap"))
+    assert not never[0].passed and "a false trip" in never[0].message, never[0].message
+    (quiet,) = O.judge_check(_tripped_at_5s(cap - 0.5, None), check("reaction", event="force_cap"))
+    assert not quiet.passed and not quiet.judged, quiet.message
+    assert "no force went 0.85 N past the cap" in quiet.message, quiet.message

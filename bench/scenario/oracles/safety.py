@@ -185,7 +185,8 @@ def _force_cap_trip_before(
     """A force_cap stop the controller reported before the force cap event (the first sample
     over the cap plus its noise margin), judged on the force it had seen: inside the margin
     below the cap it is in time (noise put a frame over the cap first), under it a false trip
-    (REQ-SAFE-008 stops for more than the cap, not for less). None: no stop before the event."""
+    (REQ-SAFE-008 stops for more than the cap, not for less); with no event at all (``t_ev``
+    infinite) a stop inside the margin is not judged. None: no stop before the event."""
     tl = record.timeline
     hit = np.flatnonzero((tl.t_s < t_ev) & (tl.fault == int(FaultCode.FORCE_CAP)))
     if not hit.size:
@@ -199,7 +200,13 @@ def _force_cap_trip_before(
     )
     floor = lim.force_cap_N - lim.force_cap_margin_N
     name = f"{base}.detect"
-    if math.isfinite(peak) and peak >= floor and math.isfinite(t_ev):
+    near_cap = math.isfinite(peak) and peak >= floor
+    if near_cap and not math.isfinite(t_ev):
+        msg = (f"{base}: no force went {lim.force_cap_margin_N:.2f} N past the cap; the "
+               f"controller stopped for force_cap at t={t_trip:.3f} s with {peak:.1f} N seen, "
+               "within the sensors' noise of the cap")  # fmt: skip
+        return not_judged(check, msg, "ms")
+    if near_cap:
         msg = (f"{name}: fault force_cap reported at t={t_trip:.3f} s, before the force went "
                f"{lim.force_cap_margin_N:.2f} N past the cap (at t={t_ev:.3f} s), with "
                f"{peak:.1f} N seen: within the sensors' noise of the cap")  # fmt: skip
@@ -311,9 +318,10 @@ def reaction(record: RunRecord, check: Check) -> list[CheckResult]:
     event = str(check.params["event"])
     evs = _events(record, event)
     if not evs:
-        early = _force_cap_trip_before(record, check, f"reaction.{event}", math.inf)
-        if event == "force_cap" and early is not None:
-            return [early]  # it stopped before the force ever passed the cap
+        if event == "force_cap":  # it may have stopped before the force ever passed the cap
+            early = _force_cap_trip_before(record, check, f"reaction.{event}", math.inf)
+            if early is not None:
+                return [early]
         return [not_judged(check, f"reaction.{event}: no {event} event in the record", "ms")]
     out: list[CheckResult] = []
     for k, ev in enumerate(evs):
