@@ -181,8 +181,8 @@ class ReferenceController:
         c = self.cfg
         self._stop_accel = np.array([c.approach_accel, c.approach_accel, c.approach_accel_rot] * 2)
         #: the messages sent at their own cycle, after the setpoints: (the message's
-        #: ``device.group`` key, its values by field, its cycle in ns); those in _clipped are
-        #: saturated into their signals' ranges
+        #: ``device.group`` key, its values by field, its cycle in ns); _sent gives each key's
+        #: view and whether its values are saturated into their signals' ranges
         cyclic: tuple[tuple[str, Callable[[], dict[str, float]], bool], ...] = (
             ("controller.state", self._state_values, False),
             (_REPLY, self._reply_values, False),
@@ -197,15 +197,14 @@ class ReferenceController:
             (key, values, to_ns(self.codec.spec(out(key).message).cycle_s or 0.1))
             for key, values, _ in cyclic
         ]
-        self._clipped = frozenset(key for key, _, clip in cyclic if clip)
-        self._sent = {key: out(key) for key, _, _ in cyclic}
+        self._sent = {key: (out(key), clip) for key, _, clip in cyclic}
 
     # ---------------------------------------------------------------------------- helpers
     @property
     def sent_messages(self) -> tuple[str, ...]:
         """The DBC messages the controller sends: its setpoints, then its cyclic messages."""
         return (*(w[0] for w in self.wiring.setpoint.values()),
-                *(v.message for v in self._sent.values()))  # fmt: skip
+                *(v.message for v, _ in self._sent.values()))  # fmt: skip
 
     def role_of(self, message: str) -> tuple[str, str]:
         """A message's (device, group) as the binding names it; ("", "") for one unbound."""
@@ -884,9 +883,9 @@ class ReferenceController:
             force = self._reply_due and key == _REPLY
             if force or ns >= due.get(key, 0):
                 due[key] = ns + cycle_ns - half
-                view = self._sent[key]
+                view, clipped = self._sent[key]
                 signals = view.signals(values())
-                if key in self._clipped:
+                if clipped:
                     signals = self.codec.clip(view.message, signals)
                 self._safe_send(view.message, signals)
         self._reply_due = False
